@@ -1,0 +1,82 @@
+"""Finite domains of variables: booleans, enumerations of names, bounded integer ranges."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+Value = bool | int | str
+"""A value of some domain: `bool` for booleans, `int` for ranges, `str` for enumerations."""
+
+
+@dataclass(frozen=True)
+class BoolDomain:
+    """`bool`: the values `false` and `true`."""
+
+    def values(self) -> tuple[Value, ...]:
+        return (False, True)
+
+    def contains(self, value: object) -> bool:
+        return isinstance(value, bool)
+
+    def size(self) -> int:
+        return 2
+
+    def __str__(self) -> str:
+        return "bool"
+
+
+@dataclass(frozen=True)
+class EnumDomain:
+    """`{a, b, c}`: a set of names; the order written is kept for display and encoding."""
+
+    names: tuple[str, ...]
+
+    def values(self) -> tuple[Value, ...]:
+        return self.names
+
+    def contains(self, value: object) -> bool:
+        return isinstance(value, str) and value in self.names
+
+    def size(self) -> int:
+        return len(self.names)
+
+    def same_values(self, other: EnumDomain) -> bool:
+        """Two enumerations are one type when they hold the same names, in any order."""
+        return set(self.names) == set(other.names)
+
+    def __str__(self) -> str:
+        return "{" + ", ".join(self.names) + "}"
+
+
+@dataclass(frozen=True)
+class RangeDomain:
+    """`LO..HI`: the integers from `low` to `high`, both included."""
+
+    low: int
+    high: int
+
+    def values(self) -> tuple[Value, ...]:
+        return tuple(range(self.low, self.high + 1))
+
+    def contains(self, value: object) -> bool:
+        return (
+            isinstance(value, int)
+            and not isinstance(value, bool)
+            and self.low <= value <= self.high
+        )
+
+    def size(self) -> int:
+        return self.high - self.low + 1
+
+    def __str__(self) -> str:
+        return f"{self.low}..{self.high}"
+
+
+Domain = BoolDomain | EnumDomain | RangeDomain
+
+
+def format_value(value: Value) -> str:
+    """A value as it is written in a model: `true`, `3`, `home`."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return str(value)

@@ -1,0 +1,149 @@
+"""Declarations as written, before they are checked: what both loaders hand to the compiler.
+
+The YAML loader and the Python API only take a model apart into these drafts (checking the
+shape of the document, not its meaning); `seqplan.compile` gives every draft its meaning, so
+the two ways of writing a model are checked by one piece of code and build equal models.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from seqplan.domains import Domain, Value
+from seqplan.errors import Location
+from seqplan.expr import Span
+from seqplan.model import Defaults, PropertyKind, TransitionKind, VarKind
+
+
+@dataclass(frozen=True)
+class Src:
+    """A piece of user text (an expression) and where it starts.
+
+    With `exact`, offsets into the text are columns on the location's line (a one-line YAML
+    scalar); otherwise the location is where the text starts and the snippet is the text.
+    """
+
+    text: str
+    location: Location
+    exact: bool = False
+
+    def locate(self, span: Span | None) -> Location:
+        """The location of `span` (offsets into the text); the whole text when None."""
+        start, end = span if span is not None else (0, len(self.text))
+        return self.location.shifted(start, end - start, columns=self.exact)
+
+
+@dataclass(frozen=True)
+class Named:
+    """A name written in the document (a key, a list item) and where."""
+
+    name: str
+    location: Location
+
+
+@dataclass
+class DraftVariable:
+    name: Named
+    kind: VarKind
+    domain: Domain
+    initial: Value
+    initial_location: Location
+    path: str
+    doc: str = ""
+
+
+@dataclass
+class DraftTransition:
+    name: Named
+    kind: TransitionKind
+    body: Src
+    path: str
+    timeout: float | None = None
+    timeout_given: bool = False
+    timeout_location: Location | None = None
+    doc: str = ""
+
+
+@dataclass
+class DraftSpec:
+    name: Named
+    predicate: Src
+    path: str
+    doc: str = ""
+
+
+@dataclass
+class DraftResource:
+    name: Named
+    path: str
+    variables: list[DraftVariable] = field(default_factory=list)
+    transitions: list[DraftTransition] = field(default_factory=list)
+    specs: list[DraftSpec] = field(default_factory=list)
+    doc: str = ""
+
+
+@dataclass
+class DraftVariant:
+    name: Named | None
+    goal: Src | None
+    path: str
+    actions: Src | None = None
+    effects: Src | None = None
+
+
+@dataclass
+class DraftOperation:
+    name: Named
+    path: str
+    pre: Src | None
+    variants: list[DraftVariant]
+    doc: str = ""
+
+
+@dataclass
+class DraftIntention:
+    name: Named
+    path: str
+    goal: Src | None
+    pre: Src | None = None
+    start: bool = False
+    reset: list[Named] = field(default_factory=list)
+    doc: str = ""
+
+
+@dataclass
+class DraftOperationSpec:
+    """Either an invariant (`predicate`) or a precedence (`before`)."""
+
+    name: Named
+    path: str
+    predicate: Src | None = None
+    before: list[Named] | None = None
+    before_location: Location | None = None
+
+
+@dataclass
+class DraftProperty:
+    name: Named
+    path: str
+    kind: PropertyKind
+    text: Src
+    from_any: bool = False
+
+
+@dataclass
+class DraftModel:
+    name: str
+    source: str | None = None
+    defaults: Defaults = field(default_factory=Defaults)
+    resources: list[DraftResource] = field(default_factory=list)
+    decisions: list[DraftVariable] = field(default_factory=list)
+    transitions: list[DraftTransition] = field(default_factory=list)
+    specs: list[DraftSpec] = field(default_factory=list)
+    operations: list[DraftOperation] = field(default_factory=list)
+    intentions: list[DraftIntention] = field(default_factory=list)
+    operation_specs: list[DraftOperationSpec] = field(default_factory=list)
+    properties: list[DraftProperty] = field(default_factory=list)
+    fairness: list[tuple[Src, str]] = field(default_factory=list)
+    broken_variables: set[str] = field(default_factory=set)
+    """Variables whose declaration was wrong (and reported): uses of them are not errors too."""

@@ -1,0 +1,148 @@
+"""The expression and action language (SEMANTICS §2) as an immutable syntax tree.
+
+The parser builds these nodes with `Name` leaves; name resolution replaces every `Name` by a
+`Var` (a variable's full name) or a `Const` (an enumeration literal), so a compiled model holds
+no `Name`. Spans are offsets into the source text, kept for messages and left out of equality,
+so two models written differently but meaning the same compare equal.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from seqplan.domains import Value, format_value
+
+Span = tuple[int, int]
+"""Start and end offsets of a node in the text it was parsed from."""
+
+
+@dataclass(frozen=True)
+class Const:
+    """A literal: `true`, `false`, an integer, or an enumeration value."""
+
+    value: Value
+    span: Span | None = field(default=None, compare=False, repr=False)
+
+
+@dataclass(frozen=True)
+class Var:
+    """A variable, by its full name (`conveyor.s1`, or `product` for a decision variable)."""
+
+    name: str
+    span: Span | None = field(default=None, compare=False, repr=False)
+
+
+@dataclass(frozen=True)
+class Name:
+    """A name as written, before resolution: a variable or an enumeration literal."""
+
+    text: str
+    span: Span | None = field(default=None, compare=False, repr=False)
+
+
+@dataclass(frozen=True)
+class Not:
+    operand: Expr
+    span: Span | None = field(default=None, compare=False, repr=False)
+
+
+@dataclass(frozen=True)
+class Binary:
+    """A binary operator: logic (`&&`, `||`, `->`, `<->`), comparison, or `+`/`-`."""
+
+    op: str
+    left: Expr
+    right: Expr
+    span: Span | None = field(default=None, compare=False, repr=False)
+
+
+Expr = Const | Var | Name | Not | Binary
+
+LOGIC_OPS = ("->", "<->", "||", "&&")
+COMPARE_OPS = ("==", "!=", "<", "<=", ">", ">=")
+ORDER_OPS = ("<", "<=", ">", ">=")
+ARITH_OPS = ("+", "-")
+
+_PRECEDENCE = {"->": 1, "<->": 2, "||": 3, "&&": 4, "!": 5, "cmp": 6, "+": 7, "-": 7}
+
+
+@dataclass(frozen=True)
+class Action:
+    """`target := value`; a `value` of None is the free choice `target := ?`."""
+
+    target: str
+    value: Expr | None
+    span: Span | None = field(default=None, compare=False, repr=False)
+    target_span: Span | None = field(default=None, compare=False, repr=False)
+
+    @property
+    def is_free(self) -> bool:
+        return self.value is None
+
+
+TRUE = Const(True)
+
+
+def _level(expr: Expr) -> int:
+    if isinstance(expr, Not):
+        return _PRECEDENCE["!"]
+    if isinstance(expr, Binary):
+        return _PRECEDENCE["cmp"] if expr.op in COMPARE_OPS else _PRECEDENCE[expr.op]
+    return 10
+
+
+def format_expr(expr: Expr) -> str:
+    """The expression as text that parses back to the same tree (minimal parentheses)."""
+    if isinstance(expr, Const):
+        return format_value(expr.value)
+    if isinstance(expr, Var):
+        return expr.name
+    if isinstance(expr, Name):
+        return expr.text
+    if isinstance(expr, Not):
+        inner = format_expr(expr.operand)
+        bare = isinstance(expr.operand, Not) or _level(expr.operand) > _PRECEDENCE["+"]
+        return f"!{inner}" if bare else f"!({inner})"
+    level = _level(expr)
+    left, right = format_expr(expr.left), format_expr(expr.right)
+    if expr.op == "->":
+        # right associative: a -> b -> c is a -> (b -> c)
+        left_needs, right_needs = _level(expr.left) <= level, _level(expr.right) < level
+    elif expr.op in COMPARE_OPS:
+        # comparisons do not chain
+        left_needs, right_needs = _level(expr.left) <= level, _level(expr.right) <= level
+    else:
+        # left associative
+        left_needs, right_needs = _level(expr.left) < level, _level(expr.right) <= level
+    if left_needs:
+        left = f"({left})"
+    if right_needs:
+        right = f"({right})"
+    return f"{left} {expr.op} {right}"
+
+
+def format_action(action: Action) -> str:
+    value = "?" if action.value is None else format_expr(action.value)
+    return f"{action.target} := {value}"
+
+
+def format_actions(actions: tuple[Action, ...]) -> str:
+    return ", ".join(format_action(a) for a in actions)
+
+
+def format_transition(guard: Expr, actions: tuple[Action, ...]) -> str:
+    """`GUARD / ACTIONS`, the thesis' g/A, as the model format writes a transition."""
+    guard_text = "" if guard == TRUE else format_expr(guard)
+    body = format_actions(actions)
+    return f"{guard_text} / {body}".strip()
+
+
+def variables_of(expr: Expr) -> frozenset[str]:
+    """The full names of the variables an expression reads."""
+    if isinstance(expr, Var):
+        return frozenset((expr.name,))
+    if isinstance(expr, Not):
+        return variables_of(expr.operand)
+    if isinstance(expr, Binary):
+        return variables_of(expr.left) | variables_of(expr.right)
+    return frozenset()

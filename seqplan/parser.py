@@ -1,0 +1,261 @@
+"""Parse the expression language with lark; the result keeps every node's position.
+
+Names are left unresolved (`Name`); `seqplan.resolve` decides what they mean. Syntax errors
+become `ExprSyntaxError` with the offset of the offending text and a hint for the mistakes
+people make most (`=` for `==`, `&` for `&&`, `and`/`or`/`not`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cache
+from importlib import resources
+from typing import Literal, cast
+
+import lark
+from lark import Lark, Token, Transformer, v_args
+
+from seqplan.domains import BoolDomain, Domain, EnumDomain, RangeDomain, Value
+from seqplan.expr import TRUE, Action, Binary, Const, Expr, Name, Not, Span
+
+StartRule = Literal["predicate", "transition", "actions", "declaration"]
+
+_FRIENDLY = {
+    "COMPARE": "a comparison (==, !=, <, <=, >, >=)",
+    "ADDOP": "'+' or '-'",
+    "NAME": "a name",
+    "INT": "an integer",
+    "ASSIGN": "':='",
+    "SLASH": "'/'",
+    "FREE": "'?'",
+    "$END": "the end of the expression",
+}
+
+_HINTS = {
+    "=": "use '==' to compare and ':=' to assign",
+    "&": "use '&&' for 'and'",
+    "|": "use '||' for 'or'",
+    "and": "use '&&' for 'and'",
+    "or": "use '||' for 'or'",
+    "not": "use '!' for 'not'",
+    "=>": "use '->' for implication",
+    "<=>": "use '<->' for equivalence",
+}
+
+
+class ExprSyntaxError(Exception):
+    """A syntax error at `offset` in the text, `width` characters wide."""
+
+    def __init__(self, message: str, offset: int, width: int = 1) -> None:
+        super().__init__(message)
+        self.message = message
+        self.offset = offset
+        self.width = width
+
+
+@dataclass(frozen=True)
+class Declaration:
+    """A variable written in short form: `bool = true`, `{a, b} = a`, `0..24 = 3`."""
+
+    domain: Domain
+    initial: Value | None
+    initial_span: Span | None
+
+
+@dataclass(frozen=True)
+class ParsedTransition:
+    guard: Expr
+    actions: tuple[Action, ...]
+
+
+@cache
+def _parser() -> Lark:
+    grammar = resources.files("seqplan").joinpath("grammar.lark").read_text()
+    return Lark(
+        grammar,
+        start=["predicate", "transition", "actions", "declaration"],
+        parser="lalr",
+        propagate_positions=True,
+        maybe_placeholders=True,
+    )
+
+
+def _span(meta: lark.tree.Meta) -> Span:
+    return (meta.start_pos, meta.end_pos)
+
+
+def _token_span(token: Token) -> Span:
+    start = token.start_pos or 0
+    return (start, start + len(token))
+
+
+@v_args(meta=True)
+class _ToAst(Transformer[Token, object]):
+    def implies(self, meta: lark.tree.Meta, c: list[Expr]) -> Expr:
+        return Binary("->", c[0], c[1], _span(meta))
+
+    def iff(self, meta: lark.tree.Meta, c: list[Expr]) -> Expr:
+        return Binary("<->", c[0], c[1], _span(meta))
+
+    def disj(self, meta: lark.tree.Meta, c: list[Expr]) -> Expr:
+        return Binary("||", c[0], c[1], _span(meta))
+
+    def conj(self, meta: lark.tree.Meta, c: list[Expr]) -> Expr:
+        return Binary("&&", c[0], c[1], _span(meta))
+
+    def negation(self, meta: lark.tree.Meta, c: list[Expr]) -> Expr:
+        return Not(c[0], _span(meta))
+
+    def compare(self, meta: lark.tree.Meta, c: list[object]) -> Expr:
+        left, op, right = c
+        assert isinstance(left, Expr) and isinstance(right, Expr)
+        return Binary(str(op), left, right, _span(meta))
+
+    def arith(self, meta: lark.tree.Meta, c: list[object]) -> Expr:
+        left, op, right = c
+        assert isinstance(left, Expr) and isinstance(right, Expr)
+        return Binary(str(op), left, right, _span(meta))
+
+    def name(self, meta: lark.tree.Meta, c: list[Token]) -> Expr:
+        return Name(str(c[0]), _token_span(c[0]))
+
+    def integer(self, meta: lark.tree.Meta, c: list[Token]) -> Expr:
+        return Const(int(c[0]), _token_span(c[0]))
+
+    def true(self, meta: lark.tree.Meta, c: list[Token]) -> Expr:
+        return Const(True, _span(meta))
+
+    def false(self, meta: lark.tree.Meta, c: list[Token]) -> Expr:
+        return Const(False, _span(meta))
+
+    def transition(self, meta: lark.tree.Meta, c: list[object]) -> ParsedTransition:
+        guard, _slash, actions = c
+        return ParsedTransition(
+            guard if isinstance(guard, Expr) else TRUE,
+            actions if isinstance(actions, tuple) else (),
+        )
+
+    def actions(self, meta: lark.tree.Meta, c: list[Action]) -> tuple[Action, ...]:
+        return tuple(c)
+
+    def action(self, meta: lark.tree.Meta, c: list[object]) -> Action:
+        target, _assign, value = c
+        assert isinstance(target, Token)
+        expr = value if isinstance(value, Expr) else None  # None: the free choice `?`
+        return Action(str(target), expr, _span(meta), _token_span(target))
+
+    def declaration(self, meta: lark.tree.Meta, c: list[object]) -> Declaration:
+        domain, value = c
+        assert isinstance(domain, BoolDomain | EnumDomain | RangeDomain)
+        if value is None:
+            return Declaration(domain, None, None)
+        initial, span = cast(tuple[Value, Span], value)
+        return Declaration(domain, initial, span)
+
+    def bool_domain(self, meta: lark.tree.Meta, c: list[object]) -> Domain:
+        return BoolDomain()
+
+    def enum_domain(self, meta: lark.tree.Meta, c: list[Token]) -> Domain:
+        return EnumDomain(tuple(str(t) for t in c))
+
+    def range_domain(self, meta: lark.tree.Meta, c: list[int]) -> Domain:
+        return RangeDomain(c[0], c[1])
+
+    def signed(self, meta: lark.tree.Meta, c: list[Token]) -> int:
+        return int("".join(str(t) for t in c))
+
+    def name_value(self, meta: lark.tree.Meta, c: list[Token]) -> tuple[Value, Span]:
+        return str(c[0]), _span(meta)
+
+    def int_value(self, meta: lark.tree.Meta, c: list[int]) -> tuple[Value, Span]:
+        return c[0], _span(meta)
+
+    def true_value(self, meta: lark.tree.Meta, c: list[Token]) -> tuple[Value, Span]:
+        return True, _span(meta)
+
+    def false_value(self, meta: lark.tree.Meta, c: list[Token]) -> tuple[Value, Span]:
+        return False, _span(meta)
+
+
+def _describe_expected(expected: set[str]) -> str:
+    names = sorted({_FRIENDLY.get(name, _terminal_text(name)) for name in expected})
+    if "'&&'" in names:
+        # after a complete operand lark lists every token that may follow in any context
+        return "an operator (&&, ||, ->, <->, ==, ...) or the end of the expression"
+    if len(names) > 6:
+        names = [*names[:6], "..."]
+    return ", ".join(names)
+
+
+def _terminal_text(name: str) -> str:
+    try:
+        pattern = _parser().get_terminal(name).pattern
+    except KeyError:
+        return name.lower()
+    return f"'{pattern.value}'"
+
+
+def _hint(text: str, offset: int) -> str:
+    for written in sorted(_HINTS, key=len, reverse=True):
+        if text.startswith(written, offset):
+            end = offset + len(written)
+            if written.isalpha() and end < len(text) and (text[end].isalnum() or text[end] == "_"):
+                continue
+            if written == "=" and text.startswith("==", offset):
+                continue
+            return f" ({_HINTS[written]})"
+    return ""
+
+
+def _syntax_error(text: str, error: lark.exceptions.UnexpectedInput) -> ExprSyntaxError:
+    offset = error.pos_in_stream if error.pos_in_stream is not None else len(text)
+    if isinstance(error, lark.exceptions.UnexpectedToken):
+        token = error.token
+        if token.type == "$END":
+            what = "the expression ends too early"
+            offset, width = len(text), 1
+        else:
+            what = f"unexpected '{token}'"
+            width = len(token)
+        expected = _describe_expected(set(error.expected))
+        hint = _hint(text, offset)
+        return ExprSyntaxError(f"{what}{hint}; expected {expected}", offset, width)
+    if isinstance(error, lark.exceptions.UnexpectedCharacters):
+        hint = _hint(text, offset)
+        char = text[offset] if offset < len(text) else ""
+        return ExprSyntaxError(f"unexpected character '{char}'{hint}", offset, 1)
+    return ExprSyntaxError("the expression ends too early", len(text), 1)
+
+
+def _parse(text: str, start: StartRule) -> object:
+    if not text.strip():
+        raise ExprSyntaxError("empty expression", 0, 1)
+    try:
+        tree = _parser().parse(text, start=start)
+    except lark.exceptions.UnexpectedInput as error:
+        raise _syntax_error(text, error) from None
+    return _ToAst().transform(tree)
+
+
+def parse_predicate(text: str) -> Expr:
+    result = _parse(text, "predicate")
+    assert isinstance(result, Expr)
+    return result
+
+
+def parse_transition(text: str) -> ParsedTransition:
+    result = _parse(text, "transition")
+    assert isinstance(result, ParsedTransition)
+    return result
+
+
+def parse_actions(text: str) -> tuple[Action, ...]:
+    result = _parse(text, "actions")
+    assert isinstance(result, tuple)
+    return result
+
+
+def parse_declaration(text: str) -> Declaration:
+    result = _parse(text, "declaration")
+    assert isinstance(result, Declaration)
+    return result
