@@ -98,8 +98,11 @@ class _Compiler:
         resources = tuple(
             Resource(
                 name=r.name.name,
-                variables=tuple(v for v in vs if v is not None),
-                transitions=_present(self.transition(t, r.name.name) for t in r.transitions),
+                variables=_by_kind(_present(vs), list(VarKind)),
+                transitions=_by_kind(
+                    _present(self.transition(t, r.name.name) for t in r.transitions),
+                    list(TransitionKind),
+                ),
                 specs=_present(self.spec(s, r.name.name) for s in r.specs),
                 doc=r.doc,
             )
@@ -109,7 +112,10 @@ class _Compiler:
             name=draft.name,
             resources=resources,
             decisions=decisions,
-            transitions=_present(self.transition(t, None) for t in draft.transitions),
+            transitions=_by_kind(
+                _present(self.transition(t, None) for t in draft.transitions),
+                list(TransitionKind),
+            ),
             specs=_present(self.spec(s, None) for s in draft.specs),
             operations=_present(self.operation(op) for op in draft.operations),
             intentions=_present(self.intention(i) for i in draft.intentions),
@@ -511,6 +517,16 @@ class _Compiler:
                     spec.location,
                     "specs" if spec.resource is None else f"resources.{spec.resource}.specs",
                 )
+
+
+K = TypeVar("K", VarKind, TransitionKind)
+V = TypeVar("V", Variable, Transition)
+
+
+def _by_kind(items: tuple[V, ...], order: list[K]) -> tuple[V, ...]:
+    """Declarations grouped by kind, as the file format writes them; otherwise as declared."""
+    rank = {kind: i for i, kind in enumerate(order)}
+    return tuple(sorted(items, key=lambda item: rank[item.kind]))  # type: ignore[index]
 
 
 def _present(items: Iterable[T | None]) -> tuple[T, ...]:

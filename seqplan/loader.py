@@ -156,7 +156,10 @@ class _Reader:
 
     def value_at(self, mapping: CommentedMap, key: Any) -> Location:
         line, column = mapping.lc.value(key)
-        return self.at(line, column)
+        value = mapping[key]
+        plain = isinstance(value, int | float) or type(value) is str
+        width = len(_plain(value)) if plain and "\n" not in _plain(value) else 1
+        return self.at(line, column, width)
 
     def item_at(self, seq: CommentedSeq, index: int) -> Location:
         line, column = seq.lc.item(index)

@@ -122,6 +122,9 @@ class _ToAst(Transformer[Token, object]):
     def integer(self, meta: lark.tree.Meta, c: list[Token]) -> Expr:
         return Const(int(c[0]), _token_span(c[0]))
 
+    def signed_integer(self, meta: lark.tree.Meta, c: list[Token]) -> Expr:
+        return Const(int(f"{c[0]}{c[1]}"), _span(meta))
+
     def true(self, meta: lark.tree.Meta, c: list[Token]) -> Expr:
         return Const(True, _span(meta))
 

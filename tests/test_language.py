@@ -1,0 +1,239 @@
+"""The loader and the Python API on every construct of the model format."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from seqplan import Defaults, ModelBuilder, ModelErrors, load_model, load_model_text
+from seqplan.domains import BoolDomain, EnumDomain, RangeDomain
+from seqplan.expr import TRUE, Action, Binary, Const, Not, Var
+from seqplan.model import (
+    OperationInvariant,
+    Precedence,
+    PropertyKind,
+    TransitionKind,
+    VarKind,
+)
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+
+
+@pytest.fixture(scope="module")
+def sink():  # type: ignore[no-untyped-def]
+    return load_model(HERE / "models" / "kitchen_sink.yaml")
+
+
+def test_variables_kinds_domains_and_initials(sink) -> None:  # type: ignore[no-untyped-def]
+    v = sink.variables
+    assert v["press.down"].kind is VarKind.MEASURED and v["press.down"].domain == BoolDomain()
+    assert v["press.pressure"].domain == RangeDomain(0, 5) and v["press.pressure"].initial == 0
+    # YAML 1.2: on and off are names, not booleans
+    assert v["press.mode"].domain == EnumDomain(("on", "off")) and v["press.mode"].initial == "off"
+    assert v["press.mode"].doc == "YAML 1.2: on/off are names"
+    assert v["press.cmd"].kind is VarKind.GOAL and v["press.cmd"].initial == "idle"
+    assert v["press.count"].kind is VarKind.ESTIMATED and v["press.count"].domain == RangeDomain(
+        0, 3
+    )
+    assert v["part"].kind is VarKind.DECISION and v["part"].resource is None
+    assert v["batch"].domain == RangeDomain(-2, 2) and v["batch"].initial == -1
+    assert sink.state_space_size() == 2 * 6 * 2 * 3 * 4 * 3 * 2 * 5
+
+
+def test_transitions_resolve_bare_names_and_enum_literals(sink) -> None:  # type: ignore[no-untyped-def]
+    go = sink.transition("press.go")
+    assert go.kind is TransitionKind.CONTROLLED and go.doc == "start a stroke"
+    assert go.guard == Binary(
+        "&&", Binary("==", Var("press.cmd"), Const("idle")), Not(Var("press.down"))
+    )
+    assert go.actions == (Action("press.cmd", Const("press")),)
+    assert sink.transition("press.pick_any").guard == TRUE
+    assert sink.transition("press.pick_any").actions[0].is_free
+    tally = sink.transition("press.tally")
+    assert tally.kind is TransitionKind.AUTOMATIC
+    assert tally.actions[0] == Action("press.count", Binary("+", Var("press.count"), Const(1)))
+    assert sink.transition("press.clear").kind is TransitionKind.MAINTENANCE
+
+
+def test_effect_timeouts_explicit_none_and_default(sink) -> None:  # type: ignore[no-untyped-def]
+    assert sink.transition("press.descend").timeout == 0.25
+    assert sink.transition("press.ascend").timeout is None
+    assert sink.transition("press.drift").timeout == 90.0  # the model's default, 1.5min
+    assert sink.transition("press.go").timeout is None  # only effects are timed
+
+
+def test_model_level_transitions_and_specs(sink) -> None:  # type: ignore[no-untyped-def]
+    assert [t.name for t in sink.transitions] == ["mark", "reset_count"]  # controlled first
+    assert sink.transition("reset_count").guard == Binary(
+        "&&", Binary("==", Var("press.count"), Const(3)), Var("done")
+    )
+    assert [s.name for s in sink.all_specs] == [
+        "press.no_lift_pressed",
+        "press.documented",
+        "mode_known",
+    ]
+    assert sink.all_specs[1].doc == "at most three strokes"
+
+
+def test_operations_variants_and_their_automatic_transitions(sink) -> None:  # type: ignore[no-untyped-def]
+    stamp = sink.operation("stamp")
+    assert not stamp.has_variants
+    assert stamp.variants[0].actions == (Action("press.cmd", Const("lift")),)
+    assert stamp.variants[0].effects == (Action("part", Const("pressed")),)
+    unload = sink.operation("unload")
+    assert [v.name for v in unload.variants] == ["left", "right"]
+    transitions = unload.transitions()
+    assert [t.name for t in transitions] == ["op.unload.left", "op.unload.right"]
+    right = transitions[1]
+    assert right.kind is TransitionKind.AUTOMATIC
+    assert right.guard == Binary("&&", unload.pre, unload.variants[1].goal)
+    assert right.actions == (Action("press.cmd", Const("idle")), Action("part", Const("out")))
+
+
+def test_intentions_operation_specs_properties_fairness_defaults(sink) -> None:  # type: ignore[no-untyped-def]
+    produce, idle = sink.intentions
+    assert produce.start and produce.reset == ("part", "done")
+    assert produce.pre == Binary(">=", Var("batch"), Const(-1))
+    assert not idle.start and idle.pre is None and idle.goal == Not(Var("done"))
+    order, one = sink.operation_specs
+    assert isinstance(order, Precedence) and order.order == ("stamp", "unload")
+    assert isinstance(one, OperationInvariant)
+    assert one.predicate.operand.left.left == Var("op.stamp")
+    kinds = [(p.name, p.kind, p.from_any) for p in sink.properties]
+    assert kinds == [
+        ("safe", PropertyKind.CTL, False),
+        ("eventually", PropertyKind.LTL, True),
+        ("bounded", PropertyKind.INVAR, False),
+    ]
+    assert sink.properties[0].text == "AG !(press.cmd == lift && press.pressure == 5)"
+    assert sink.properties[2].predicate == Binary("<=", Var("press.count"), Const(3))
+    assert sink.fairness == (Not(Var("press.down")), Binary("==", Var("press.cmd"), Const("idle")))
+    assert sink.defaults == Defaults(90.0, 12, 0.05, 1.0, 3.0, 20, 0.5)
+
+
+def kitchen_sink_in_python() -> ModelBuilder:
+    b = ModelBuilder(
+        "kitchen_sink",
+        Defaults(
+            effect_timeout=90.0,
+            max_steps=12,
+            tick_period=0.05,
+            recheck_period=1.0,
+            availability_timeout=3.0,
+            livelock_bound=20,
+            plan_budget=0.5,
+        ),
+    )
+    press = b.resource("press", doc="a hydraulic press")
+    press.measured("down", bool, False)
+    press.measured("pressure", range(0, 6), 0)
+    press.measured("mode", ["on", "off"], "off", doc="YAML 1.2: on/off are names")
+    press.goal("cmd", "{idle, press, lift}", "idle")
+    press.estimated("count", "0..3", 0)
+    press.controlled("go", "cmd == idle && !down / cmd := press", doc="start a stroke")
+    press.controlled("back", "cmd == press && down / cmd := lift")
+    press.controlled("pick_any", "/ cmd := ?")
+    press.automatic("tally", "cmd == lift && !down && count < 3 / count := count + 1, cmd := idle")
+    press.effect("descend", "cmd == press && !down / down := true, pressure := 5", timeout=0.25)
+    press.effect("ascend", "cmd == lift && down / down := false, pressure := 0", timeout=None)
+    press.effect("drift", "pressure > 0 && !down / pressure := pressure - 1")
+    press.maintenance("clear", "true / down := false, cmd := idle, mode := off")
+    press.spec("no_lift_pressed", "!(cmd == lift && pressure == 5 && !down)")
+    press.spec("documented", "count <= 3", doc="at most three strokes")
+    b.automatic("reset_count", "press.count == 3 && done / press.count := 0")
+    b.controlled("mark", "!done / done := true")
+    b.spec("mode_known", "press.mode == on || press.mode == off")
+    b.decision("part", ["raw", "pressed", "out"], "raw")
+    b.decision("done", bool, False)
+    b.decision("batch", "-2..2", -1)
+    b.operation(
+        "stamp",
+        pre="part == raw",
+        goal="press.down && press.pressure == 5",
+        actions="press.cmd := lift",
+        effects="part := pressed",
+    )
+    b.operation(
+        "unload",
+        pre="part == pressed",
+        variants={
+            "left": {"goal": "press.mode == on", "effects": "part := out, done := true"},
+            "right": {
+                "goal": "press.mode == off",
+                "actions": "press.cmd := idle",
+                "effects": "part := out",
+            },
+        },
+    )
+    b.intention("produce", "part == out", pre="batch >= -1", start=True, reset=["part", "done"])
+    b.intention("idle_cell", "!done")
+    b.precedence("order", "stamp", "unload")
+    b.operation_invariant("one", "!(op.stamp == executing && op.unload == executing)")
+    b.verify("safe", ctl="AG !(press.cmd == lift && press.pressure == 5)")
+    b.verify("eventually", ltl="G F !press.down", from_any=True)
+    b.verify("bounded", invar="press.count <= 3")
+    b.fairness("!press.down")
+    b.fairness("press.cmd == idle")
+    return b
+
+
+def test_python_api_builds_the_same_model_as_the_yaml(sink) -> None:  # type: ignore[no-untyped-def]
+    assert kitchen_sink_in_python().build() == sink
+
+
+def test_python_api_errors_point_at_the_calling_line() -> None:
+    b = ModelBuilder("m")
+    b.resource("r").goal("x", bool, False)
+    b.resource("r").controlled("t", "!x && y / x := true")
+    line = _line()
+    with pytest.raises(ModelErrors) as raised:
+        b.build()
+    (error,) = raised.value.errors
+    assert error.location is not None
+    assert error.location.file == __file__ and error.location.line == line
+    assert error.path == "resources.r.controlled.t"
+    assert "unknown variable 'y'" in error.message
+    # the snippet is the expression, the carets under the unknown name
+    assert error.render().splitlines()[1:] == ["    !x && y / x := true", "          ^"]
+
+
+def _line() -> int:
+    import inspect
+
+    frame = inspect.currentframe()
+    assert frame is not None and frame.f_back is not None
+    return frame.f_back.f_lineno
+
+
+def test_the_python_api_domain_forms_agree() -> None:
+    forms = [bool, "bool", BoolDomain()]
+    built = [ModelBuilder("m").decision("x", f, True).build() for f in forms]
+    assert built[0] == built[1] == built[2]
+    ranges = [range(0, 4), "0..3", RangeDomain(0, 3)]
+    built = [ModelBuilder("m").decision("x", f, 2).build() for f in ranges]
+    assert built[0] == built[1] == built[2]
+
+
+def test_equal_models_ignore_where_things_were_written() -> None:
+    a = load_model_text("model: m\ndecisions: {x: bool = true}\n", "a.yaml")
+    b = load_model_text("model: m\n\n\ndecisions:\n  x:   'bool = true'\n", "b.yaml")
+    assert a == b
+    assert a.decisions[0].location != b.decisions[0].location
+
+
+def test_model_name_defaults_to_the_file_name(tmp_path: Path) -> None:
+    path = tmp_path / "press_line.yaml"
+    path.write_text("decisions: {x: bool = true}\n")
+    assert load_model(path).name == "press_line"
+
+
+def test_block_scalars_are_located_at_their_start() -> None:
+    text = "model: m\ndecisions: {x: bool = true}\nspecs:\n  s: >\n    x &&\n    y\n"
+    with pytest.raises(ModelErrors) as raised:
+        load_model_text(text, "m.yaml")
+    (error,) = raised.value.errors
+    assert error.location is not None and (error.location.line, error.location.column) == (4, 6)
+    assert "unknown variable 'y'" in error.message
+    assert error.render().splitlines()[1:] == ["    x && y", "         ^"]
