@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 from pathlib import Path
 
 import pytest
@@ -186,8 +187,8 @@ def test_python_api_builds_the_same_model_as_the_yaml(sink) -> None:  # type: ig
 def test_python_api_errors_point_at_the_calling_line() -> None:
     b = ModelBuilder("m")
     b.resource("r").goal("x", bool, False)
+    line = inspect.currentframe().f_lineno + 1  # type: ignore[union-attr]
     b.resource("r").controlled("t", "!x && y / x := true")
-    line = _line()
     with pytest.raises(ModelErrors) as raised:
         b.build()
     (error,) = raised.value.errors
@@ -197,14 +198,6 @@ def test_python_api_errors_point_at_the_calling_line() -> None:
     assert "unknown variable 'y'" in error.message
     # the snippet is the expression, the carets under the unknown name
     assert error.render().splitlines()[1:] == ["    !x && y / x := true", "          ^"]
-
-
-def _line() -> int:
-    import inspect
-
-    frame = inspect.currentframe()
-    assert frame is not None and frame.f_back is not None
-    return frame.f_back.f_lineno
 
 
 def test_the_python_api_domain_forms_agree() -> None:
