@@ -60,7 +60,7 @@ def _call_site() -> Location:
 
 
 def _src(text: str, where: Location) -> Src:
-    return Src(text, Location(where.file, where.line, None, text, 1), exact=False)
+    return Src(text, Location(where.file, where.line, None, text, 1))
 
 
 class _Builder:

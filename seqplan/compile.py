@@ -48,7 +48,7 @@ from seqplan.resolve import Resolver, Scope
 from seqplan.semantics import evaluate
 
 NAME_PATTERN = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
-RESERVED_NAMES = frozenset({"true", "false", "bool", "op", "intention"})
+RESERVED_NAMES = frozenset({"true", "false", "null", "bool", "op", "intention"})
 
 _RESOURCE_KINDS = frozenset({VarKind.MEASURED, VarKind.GOAL, VarKind.ESTIMATED})
 _DECISION_ONLY = frozenset({VarKind.DECISION})
@@ -87,7 +87,8 @@ class _Compiler:
             (r, [self.variable(v, r.name.name) for v in r.variables]) for r in draft.resources
         ]
         for r in draft.resources:
-            self.unique("resource", r.name.name, r.name.location, r.path)
+            if self.valid_name(r.name, r.path, "resource"):
+                self.unique("resource", r.name.name, r.name.location, r.path)
         decisions = _present(self.variable(v, None) for v in draft.decisions)
         variables = {v.name: v for _, vs in resources_vars for v in vs if v is not None}
         variables.update({v.name: v for v in decisions})
@@ -331,7 +332,7 @@ class _Compiler:
         ok = ok and self.unique("operation", draft.name.name, draft.name.location, draft.path)
         decisions = Scope(
             readable=_DECISION_ONLY,
-            readable_hint="an operation's precondition is over decision variables",
+            readable_hint="an operation's precondition reads decision variables only",
         )
         pre: Expr | None = None
         if draft.pre is not None:
@@ -376,7 +377,7 @@ class _Compiler:
             path + ".goal",
             Scope(
                 readable=_RESOURCE_KINDS,
-                readable_hint="an operation's goal is over resource variables",
+                readable_hint="an operation's goal reads resource variables only",
             ),
             "the goal",
         )
@@ -408,7 +409,7 @@ class _Compiler:
         ok = self.valid_name(draft.name, draft.path, "intention")
         ok = ok and self.unique("intention", draft.name.name, draft.name.location, draft.path)
         scope = Scope(
-            readable=_DECISION_ONLY, readable_hint="intentions are over decision variables"
+            readable=_DECISION_ONLY, readable_hint="intentions read decision variables only"
         )
         if draft.goal is None:
             self.sink.add("missing 'goal'", draft.name.location, draft.path)
@@ -448,8 +449,8 @@ class _Compiler:
             scope = Scope(
                 readable=_DECISION_ONLY,
                 operations=self.resolver.operations,
-                readable_hint="operation specifications are over decision variables and"
-                " operation states",
+                readable_hint="operation specifications read decision variables and"
+                " operation states only",
             )
             predicate = self.predicate(draft.predicate, draft.path, scope, "the specification")
             if not ok or predicate is None:
@@ -512,10 +513,12 @@ class _Compiler:
                     f"{name} = {format_value(state[name])}"
                     for name in sorted(variables_of(spec.predicate))
                 )
+                local = spec.name.rsplit(".", 1)[-1]
+                base = "specs" if spec.resource is None else f"resources.{spec.resource}.specs"
                 self.sink.add(
                     f"the initial state violates the specification {spec.name} ({values})",
                     spec.location,
-                    "specs" if spec.resource is None else f"resources.{spec.resource}.specs",
+                    f"{base}.{local}",
                 )
 
 

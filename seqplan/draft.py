@@ -16,21 +16,39 @@ from seqplan.model import Defaults, PropertyKind, TransitionKind, VarKind
 
 
 @dataclass(frozen=True)
+class Segment:
+    """A run of an expression's text that stands unbroken on one line of the file."""
+
+    offset: int
+    """Where the run starts in the expression's text."""
+    length: int
+    location: Location
+    """Where the run starts in the file, with that line as the snippet."""
+
+
+@dataclass(frozen=True)
 class Src:
     """A piece of user text (an expression) and where it starts.
 
-    With `exact`, offsets into the text are columns on the location's line (a one-line YAML
-    scalar); otherwise the location is where the text starts and the snippet is the text.
+    With `segments` (a YAML scalar whose text could be found in the file, on one line or
+    several), an offset into the text is located on its own line and column of the file.
+    Without (Python API calls), the location is where the text was given and the snippet
+    shown under a message is the text itself.
     """
 
     text: str
     location: Location
-    exact: bool = False
+    segments: tuple[Segment, ...] = ()
 
     def locate(self, span: Span | None) -> Location:
         """The location of `span` (offsets into the text); the whole text when None."""
         start, end = span if span is not None else (0, len(self.text))
-        return self.location.shifted(start, end - start, columns=self.exact)
+        for segment in reversed(self.segments):
+            if segment.offset <= start:
+                inside = start - segment.offset
+                width = min(end - start, max(1, segment.length - inside))
+                return segment.location.shifted(inside, width)
+        return self.location.shifted(start, end - start, columns=False)
 
 
 @dataclass(frozen=True)

@@ -18,6 +18,8 @@ def parse_duration(text: str, *, allow_none: bool = False) -> float | None:
     if allow_none and text.strip() == "none":
         return None
     match = _DURATION.match(text)
+    if match is None and text.strip().startswith("-"):
+        raise DurationError(f"bad duration '{text}': it must be longer than zero")
     if match is None:
         options = "250ms, 2s, 1.5min" + (" or none" if allow_none else "")
         raise DurationError(f"bad duration '{text}': write a number and a unit, like {options}")

@@ -16,6 +16,7 @@ from typing import Any
 from ruamel.yaml import YAML
 from ruamel.yaml.comments import CommentedMap, CommentedSeq, TaggedScalar
 from ruamel.yaml.error import MarkedYAMLError, YAMLError
+from ruamel.yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 from ruamel.yaml.scalarstring import (
     DoubleQuotedScalarString,
     FoldedScalarString,
@@ -37,6 +38,7 @@ from seqplan.draft import (
     DraftVariable,
     DraftVariant,
     Named,
+    Segment,
     Src,
 )
 from seqplan.durations import DurationError, parse_duration
@@ -85,6 +87,18 @@ COUNT_DEFAULTS = ("max_steps", "livelock_bound")
 _ReadEntry = Callable[[CommentedMap, Any, str], None]
 """Reads one entry of a section: the mapping, the entry's key and its document path."""
 
+_YAML_INDICATORS = {
+    "{": "a mapping",
+    "[": "a list",
+    "!": "a tag",
+    "&": "an anchor",
+    "*": "an alias",
+    "|": "a block scalar",
+    ">": "a block scalar",
+    "@": "a reserved character",
+    "`": "a reserved character",
+}
+
 _QUOTE_HINT = "quote it: YAML reads an unquoted {what} as {reading}"
 
 
@@ -100,8 +114,11 @@ def load_model(path: str | Path) -> Model:
             [ModelError("is a directory, not a model file", Location(str(path)))]
         ) from None
     except UnicodeDecodeError as error:
-        message = f"not a text file (not UTF-8 at byte {error.start})"
-        raise ModelErrors([ModelError(message, Location(str(path)))]) from None
+        data = error.object
+        line = data.count(b"\n", 0, error.start) + 1
+        column = error.start - (data.rfind(b"\n", 0, error.start) + 1) + 1
+        message = f"not a text file: the byte 0x{data[error.start]:02x} is not UTF-8"
+        raise ModelErrors([ModelError(message, Location(str(path), line, column))]) from None
     except OSError as error:
         raise ModelErrors([ModelError(error.strerror or str(error), Location(str(path)))]) from None
     return load_model_text(text, str(path))
@@ -151,12 +168,21 @@ class _Reader:
         )
 
     def key_at(self, mapping: CommentedMap, key: Any) -> Location:
-        line, column = mapping.lc.key(key)
+        try:
+            line, column = mapping.lc.key(key)
+        except KeyError:  # a key merged in with `<<:` stands where the mapping does
+            return self.at(mapping.lc.line, mapping.lc.col)
         return self.at(line, column, len(str(key)))
 
     def value_at(self, mapping: CommentedMap, key: Any) -> Location:
-        line, column = mapping.lc.value(key)
         value = mapping[key]
+        try:
+            line, column = mapping.lc.value(key)
+        except KeyError:  # merged in with `<<:`
+            return self.at(mapping.lc.line, mapping.lc.col)
+        if value is None:  # `key:` with nothing after it: point just after the colon
+            key_line, key_column = mapping.lc.key(key)
+            return self.at(key_line, key_column + len(_name(key)) + 1)
         plain = isinstance(value, int | float) or type(value) is str
         width = len(_plain(value)) if plain and "\n" not in _plain(value) else 1
         return self.at(line, column, width)
@@ -166,18 +192,52 @@ class _Reader:
         return self.at(line, column)
 
     def src(self, value: str, where: Location) -> Src:
-        """An expression and where it is; exact columns when it sits on one line of the file."""
+        """An expression and where each of its characters stands in the file.
+
+        The text of a scalar is found again in the file, line by line (a quoted, plain or
+        block scalar may span several), so a message points at the very characters; where
+        that fails (escapes), the message shows the text under the scalar's first line.
+        """
         text = str(value)
         line, column = (where.line or 1) - 1, (where.column or 1) - 1
-        quoted = isinstance(value, DoubleQuotedScalarString | SingleQuotedScalarString)
+        segments = self.segments(value, line, column)
+        if segments:
+            return Src(text, segments[0].location, segments)
+        snippet = " ".join(text.split("\n")).strip()
+        return Src(text, Location(self.file, line + 1, column + 1, snippet, 1))
+
+    def segments(self, value: str, line: int, column: int) -> tuple[Segment, ...]:
+        text = str(value)
         block = isinstance(value, LiteralScalarString | FoldedScalarString)
-        start = column + 1 if quoted else column
-        source_line = self.lines[line] if 0 <= line < len(self.lines) else ""
-        if not block and "\n" not in text and source_line[start : start + len(text)] == text:
-            return Src(text, self.at(line, start), exact=True)
-        return Src(
-            text, Location(self.file, line + 1, column + 1, text.strip("\n"), 1), exact=False
-        )
+        quoted = isinstance(value, DoubleQuotedScalarString | SingleQuotedScalarString)
+        end = len(text.rstrip())
+        if end == 0:
+            first_column = column + (1 if quoted else 0)
+            return () if block else (Segment(0, 0, self.at(line, first_column)),)
+        found: list[Segment] = []
+        cursor = 0
+        number = line + 1 if block else line
+        while number < len(self.lines) and cursor < end:
+            raw = self.lines[number]
+            first = number == line
+            start = column + (1 if quoted else 0) if first else len(raw) - len(raw.lstrip())
+            piece = raw[start:].rstrip()
+            while cursor < len(text) and text[cursor] in " \n":
+                cursor += 1
+            length = 0
+            while (
+                length < len(piece)
+                and cursor + length < len(text)
+                and piece[length] == text[cursor + length]
+            ):
+                length += 1
+            if piece and length == 0:
+                return ()
+            if length:
+                found.append(Segment(cursor, length, self.at(number, start)))
+            cursor += length
+            number += 1
+        return tuple(found) if cursor >= end else ()
 
     # shapes ------------------------------------------------------------------------------
 
@@ -215,13 +275,12 @@ class _Reader:
         if isinstance(value, str):
             return value
         if isinstance(value, TaggedScalar):
-            tag = str(value.tag.value) if value.tag is not None else "!"
-            reading = f"a tag ({tag}), not as negation"
+            written, start = _written_value(where)
             self.error(
                 f"expected {what}; "
-                + _QUOTE_HINT.format(what="'!' at the start", reading=reading)
-                + f': write "{tag} {value.value}"'.replace("  ", " "),
-                where,
+                + _QUOTE_HINT.format(what="'!' at the start", reading="a tag, not as negation")
+                + f": write '{written}'",
+                start,
                 path,
             )
             return None
@@ -257,7 +316,10 @@ class _Reader:
 
     def read(self) -> DraftModel | None:
         try:
-            root = _yaml().load(self.text)
+            self.duplicate_keys(_yaml().compose(self.text), "")
+            yaml = _yaml()
+            yaml.allow_duplicate_keys = True  # reported above, every one of them
+            root = yaml.load(self.text)
         except MarkedYAMLError as error:
             self.yaml_error(error)
             return None
@@ -300,18 +362,44 @@ class _Reader:
             self.fairness(root, draft)
         return draft
 
+    def duplicate_keys(self, node: Node | None, path: str) -> None:
+        """Every key written twice in one mapping, with where it was first written."""
+        if isinstance(node, MappingNode):
+            seen: dict[str, int] = {}
+            for key, value in node.value:
+                name = str(key.value) if isinstance(key, ScalarNode) else "?"
+                mark = key.start_mark
+                if name in seen:
+                    self.error(
+                        f"duplicate key '{name}' (first written at line {seen[name]}); every"
+                        " name may appear once in its section",
+                        self.at(mark.line, mark.column, len(name)),
+                        _join(path, name),
+                    )
+                else:
+                    seen[name] = mark.line + 1
+                self.duplicate_keys(value, _join(path, name))
+        elif isinstance(node, SequenceNode):
+            for index, item in enumerate(node.value):
+                self.duplicate_keys(item, f"{path}[{index}]")
+
     def yaml_error(self, error: MarkedYAMLError) -> None:
         mark = error.problem_mark or error.context_mark
         problem = error.problem or error.context or "not valid YAML"
         location = self.at(mark.line, mark.column) if mark is not None else Location(self.file)
         line = self.lines[mark.line] if mark is not None and mark.line < len(self.lines) else ""
         hint = ""
-        if "{" in line and "}" in line and "=" in line.split("}", 1)[1]:
-            hint = '; a variable declaration with a domain in braces must be quoted: "{a, b} = a"'
-        elif "duplicate key" in problem:
-            hint = "; every name may appear once in its section"
-        elif "\t" in line:
+        value = line.split(": ", 1)[1].lstrip() if ": " in line else line.lstrip("- ")
+        if "\t" in line:
             hint = "; YAML does not allow tabs for indentation"
+        elif value.startswith("{") and "=" in value.split("}", 1)[-1]:
+            hint = '; a variable declaration with a domain in braces must be quoted: "{a, b} = a"'
+        elif value[:1] in _YAML_INDICATORS:
+            reading = _YAML_INDICATORS[value[0]]
+            hint = (
+                f"; an expression that starts with '{value[0]}' must be quoted"
+                f" (YAML reads {reading})"
+            )
         self.error(f"not valid YAML: {problem}{hint}", location, "")
 
     def model_name(self, root: CommentedMap) -> str:
@@ -761,6 +849,8 @@ def _join(path: str, *keys: Any) -> str:
 
 
 def _name(key: Any) -> str:
+    if key is None:
+        return "null"
     if isinstance(key, bool):
         return "true" if key else "false"
     return str(key)
@@ -770,6 +860,18 @@ def _plain(value: Any) -> str:
     if isinstance(value, bool):
         return "true" if value else "false"
     return "" if value is None else str(value)
+
+
+def _written_value(where: Location) -> tuple[str, Location]:
+    """The value as written on its line (after `key:` or `- `) and where it starts."""
+    line = where.snippet or ""
+    column = (where.column or 1) - 1
+    colon = line.rfind(": ", 0, column + 1)
+    dash = line.rfind("- ", 0, column + 1)
+    start = max(colon, dash) + 2 if max(colon, dash) >= 0 else column
+    written = line[start:].split(" #", 1)[0].rstrip()
+    at = Location(where.file, where.line, start + 1, line, start + 1, max(1, len(written)))
+    return written, at
 
 
 def _kind(value: Any) -> str:

@@ -43,6 +43,13 @@ _HINTS = {
 }
 
 
+_TOKEN_HINTS = {
+    "COMPARE": " (comparisons do not chain: write a == b && b == c)",
+    "ASSIGN": " (':=' assigns: a transition is GUARD / ACTIONS, so actions come after the '/';"
+    " to compare, write '==')",
+}
+
+
 class ExprSyntaxError(Exception):
     """A syntax error at `offset` in the text, `width` characters wide."""
 
@@ -221,7 +228,12 @@ def _syntax_error(text: str, error: lark.exceptions.UnexpectedInput) -> ExprSynt
             what = f"unexpected '{token}'"
             width = len(token)
         expected = _describe_expected(set(error.expected))
-        hint = _hint(text, offset)
+        if token.type == "COMPARE":  # a second comparison: do not suggest a third
+            expected = expected.replace(", ==, ...", ", ...")
+        if "ASSIGN" in error.expected and token.type == "COMPARE":
+            hint = " (actions assign with ':=')"
+        else:
+            hint = _TOKEN_HINTS.get(token.type) or _hint(text, offset)
         return ExprSyntaxError(f"{what}{hint}; expected {expected}", offset, width)
     if isinstance(error, lark.exceptions.UnexpectedCharacters):
         hint = _hint(text, offset)

@@ -161,11 +161,10 @@ class _Check:
         readable = self.scope.readable
         if readable is not None and variable.kind not in readable:
             kinds = " or ".join(sorted(k.value for k in readable))
-            hint = f" ({self.scope.readable_hint})" if self.scope.readable_hint else ""
             raise self.error(
-                f"{variable.name} is a {variable.kind.value} variable; only {kinds} variables"
-                f" may be read here{hint}",
+                f"{variable.name} is a {variable.kind.value} variable",
                 node.span,
+                self.scope.readable_hint or f"only {kinds} variables may be read here",
             )
         return Var(variable.name, node.span), variable.domain
 
@@ -173,7 +172,9 @@ class _Check:
         op = node.text.split(".", 1)[1]
         if self.scope.operations is None:
             raise self.error(
-                f"operation states ({node.text}) may only be read in operation_specs", node.span
+                f"operation state {node.text} read",
+                node.span,
+                "operation states may only be read in operation_specs",
             )
         if op not in self.scope.operations:
             raise self.error(f"unknown operation '{op}' in {node.text}", node.span)
@@ -304,8 +305,9 @@ class _Check:
         ):
             raise self.error(
                 f"'{original.text}' is ambiguous: the variable {resolved.name} and a value of"
-                f" {other_type}; rename one of them",
+                f" {other_type}",
                 original.span,
+                "rename one of them",
             )
 
     def comparable(self, expr: Binary, left: Expr, ltyp: Type, right: Expr, rtyp: Type) -> None:

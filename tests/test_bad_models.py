@@ -577,13 +577,12 @@ def test_duplicate_yaml_key(tmp_path: Path) -> None:
     )
     check(
         only(errors),
-        path="",
+        path="resources.robot.controlled.move",
         line=7,
         column=7,
-        contains=(
-            'not valid YAML: found duplicate key "move"',
-            "every name may appear once in its section",
-        ),
+        width=4,
+        message="duplicate key 'move' (first written at line 6); every name may appear once"
+        " in its section",
     )
 
 
@@ -609,18 +608,14 @@ def test_unquoted_bang_is_a_yaml_tag(tmp_path: Path) -> None:
         path="resources.robot.controlled.go",
         line=8,
         column=11,
+        width=20,
         contains=(
-            "quote it: YAML reads an unquoted '!' at the start as a tag (!grip), not as negation",
-            'write "!grip / grip := true"',
+            "quote it: YAML reads an unquoted '!' at the start as a tag, not as negation",
+            "write '!grip / grip := true'",
         ),
     )
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="with '&&' after the tag YAML reads '&&' as an anchor: the suggested rewrite drops"
-    " '&&' ('write \"!grip ref == home / ...\"') and the caret is on the '&', not the '!'",
-)
 def test_unquoted_bang_before_and_suggests_the_text_as_written(tmp_path: Path) -> None:
     errors = robot_errors(tmp_path, "!grip && ref == home / grip := true")
     check(
@@ -628,7 +623,7 @@ def test_unquoted_bang_before_and_suggests_the_text_as_written(tmp_path: Path) -
         path="resources.robot.controlled.go",
         line=8,
         column=11,
-        contains=('write "!grip && ref == home / grip := true"',),
+        contains=("write '!grip && ref == home / grip := true'",),
     )
 
 
@@ -709,7 +704,7 @@ def test_double_equals_instead_of_assignment(tmp_path: Path) -> None:
         line=8,
         column=23,
         width=2,
-        message="unexpected '=='; expected ':='",
+        message="unexpected '==' (actions assign with ':='); expected ':='",
     )
 
 
@@ -749,11 +744,6 @@ def test_chained_comparison_is_located(tmp_path: Path) -> None:
     )
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="'a == b == c' says \"unexpected '=='; expected an operator (&&, ||, ->, <->, ==,"
-    ' ...)": it lists == as expected and gives no hint to use parentheses or &&',
-)
 def test_chained_comparison_message_helps(tmp_path: Path) -> None:
     error = only(robot_errors(tmp_path, '"grip == grip == grip / grip := true"'))
     assert "==, ..." not in error.message
@@ -786,22 +776,12 @@ def test_transition_without_slash(tmp_path: Path) -> None:
     )
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="actions without the '/' ('ref := bin') say \"unexpected ':='; expected an operator"
-    ' ..." with no hint that a transition is GUARD / ACTIONS (write "/ ref := bin")',
-)
 def test_actions_without_slash_hint_the_slash(tmp_path: Path) -> None:
     error = only(robot_errors(tmp_path, '"ref := bin"'))
     check(error, path="resources.robot.controlled.go", line=8, column=16, width=2)
     assert "/ ref := bin" in error.message or "GUARD / ACTIONS" in error.message
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="a transition with no value ('go:' and nothing) is reported at the line after it"
-    " (here a line that does not exist), column 1, without the source line",
-)
 def test_transition_with_nothing_is_located_at_its_key(tmp_path: Path) -> None:
     errors = load_errors(
         tmp_path,
@@ -820,11 +800,6 @@ def test_transition_with_nothing_is_located_at_its_key(tmp_path: Path) -> None:
     assert error.location is not None and error.location.line == 6
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="in a block scalar (|) the error is placed at the '|' (line 6) and the rendered"
-    " snippet holds a newline, so the carets stand under nothing",
-)
 def test_error_in_block_scalar_points_at_its_line(tmp_path: Path) -> None:
     errors = load_errors(
         tmp_path,
@@ -844,11 +819,6 @@ def test_error_in_block_scalar_points_at_its_line(tmp_path: Path) -> None:
     assert error.location is not None and "\n" not in (error.location.snippet or "")
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="in a quoted scalar over two lines the error is placed where the scalar starts"
-    " (line 8, column 11), not at the name on line 9",
-)
 def test_error_in_two_line_quoted_scalar_points_at_its_line(tmp_path: Path) -> None:
     errors = robot_errors(tmp_path, '"grip &&\n            s3 / grip := false"')
     check(only(errors), path="resources.robot.controlled.go", line=9, column=9, width=2)
@@ -949,10 +919,6 @@ def test_invalid_and_reserved_variable_names(tmp_path: Path) -> None:
     )
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="YAML 1.2 reads the key 'null' as null: the model silently gets a variable 'robot.None'",
-)
 def test_null_as_variable_name(tmp_path: Path) -> None:
     errors = load_errors(
         tmp_path,
@@ -966,11 +932,6 @@ def test_null_as_variable_name(tmp_path: Path) -> None:
     check(only(errors), path="resources.robot.goal.null", line=4, column=12)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="resource names are never checked: 'op', '1x' or 'robot.arm' load"
-    " (and 'op.move' then means an operation state, not the resource's variable)",
-)
 def test_reserved_and_dotted_resource_names(tmp_path: Path) -> None:
     errors = load_errors(
         tmp_path,
@@ -1096,12 +1057,6 @@ def test_count_defaults_must_be_positive_whole_numbers(tmp_path: Path) -> None:
     )
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=KeyError,
-    reason="a YAML merge key ('<<: *anchor') in a section crashes the loader with KeyError"
-    " (ruamel keeps no position for merged keys)",
-)
 def test_yaml_merge_key_does_not_crash(tmp_path: Path) -> None:
     # Decided by the loader: either merge keys work or they are reported; never a KeyError.
     path = write(
@@ -1134,15 +1089,7 @@ _WRITE_A_UNIT = "write a number and a unit, like 250ms, 2s, 1.5min or none"
         ("10", f"bad duration '10': {_WRITE_A_UNIT}"),
         ("2 hours", f"bad duration '2 hours': {_WRITE_A_UNIT}"),
         ("0s", "bad duration '0s': it must be longer than zero"),
-        pytest.param(
-            "-1s",
-            "bad duration '-1s': it must be longer than zero",
-            marks=pytest.mark.xfail(
-                strict=True,
-                reason="'-1s' is told to 'write a number and a unit', which it is:"
-                " the sign is the problem",
-            ),
-        ),
+        ("-1s", "bad duration '-1s': it must be longer than zero"),
     ],
     ids=["10", "2 hours", "0s", "-1s"],
 )
@@ -1335,10 +1282,8 @@ def test_operation_precondition_reading_resource_variable(tmp_path: Path) -> Non
         line=8,
         column=16,
         width=9,
-        contains=(
-            "robot.ref is a goal variable; only decision variables may be read here",
-            "an operation's precondition is over decision variables",
-        ),
+        message="robot.ref is a goal variable in the precondition; an operation's precondition"
+        " reads decision variables only",
     )
 
 
@@ -1362,7 +1307,8 @@ def test_operation_goal_reading_decision_variable(tmp_path: Path) -> None:
         line=8,
         column=38,
         width=7,
-        contains=("product is a decision variable", "an operation's goal is over resource"),
+        message="product is a decision variable in the goal; an operation's goal reads resource"
+        " variables only",
     )
 
 
@@ -1398,10 +1344,7 @@ def test_intention_goal_over_resource_variable(tmp_path: Path) -> None:
         line=11,
         column=20,
         width=9,
-        contains=(
-            "robot.ref is a goal variable; only decision variables may be read here",
-            "intentions are over decision variables",
-        ),
+        message="robot.ref is a goal variable in the goal; intentions read decision variables only",
     )
 
 
@@ -1476,7 +1419,8 @@ def test_operation_state_outside_operation_specs(tmp_path: Path) -> None:
         line=11,
         column=7,
         width=7,
-        contains=("operation states (op.move) may only be read in operation_specs",),
+        message="operation state op.move read in the specification; operation states may only"
+        " be read in operation_specs",
     )
 
 
@@ -1539,7 +1483,7 @@ def test_initial_state_violating_a_resource_specification(tmp_path: Path) -> Non
     error = only(errors)
     check(
         error,
-        path=error.path,  # the exact path is the subject of the xfail test below
+        path="resources.conveyor.specs.safe",
         line=7,
         column=7,
         width=4,
@@ -1549,11 +1493,6 @@ def test_initial_state_violating_a_resource_specification(tmp_path: Path) -> Non
     assert error.path.startswith("resources.conveyor.specs")
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the path of an initial-state violation is 'specs', not 'specs.NAME' as for every"
-    " other error about one specification",
-)
 def test_initial_state_violation_path_names_the_specification(tmp_path: Path) -> None:
     errors = load_errors(
         tmp_path,
@@ -1653,8 +1592,8 @@ def test_non_utf8_file(tmp_path: Path) -> None:
     error = only(errors_of(path))
     assert error.location is not None and error.location.file == str(path)
     assert error.path == ""
-    assert error.message == "not a text file (not UTF-8 at byte 18)"
-    assert error.render() == f"{path}: not a text file (not UTF-8 at byte 18)"
+    assert error.message == "not a text file: the byte 0xe9 is not UTF-8"
+    assert error.render() == f"{path}:2:10: not a text file: the byte 0xe9 is not UTF-8"
 
 
 def test_missing_file(tmp_path: Path) -> None:

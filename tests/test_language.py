@@ -222,11 +222,11 @@ def test_model_name_defaults_to_the_file_name(tmp_path: Path) -> None:
     assert load_model(path).name == "press_line"
 
 
-def test_block_scalars_are_located_at_their_start() -> None:
+def test_errors_in_block_scalars_point_at_their_own_line() -> None:
     text = "model: m\ndecisions: {x: bool = true}\nspecs:\n  s: >\n    x &&\n    y\n"
     with pytest.raises(ModelErrors) as raised:
         load_model_text(text, "m.yaml")
     (error,) = raised.value.errors
-    assert error.location is not None and (error.location.line, error.location.column) == (4, 6)
+    assert error.location is not None and (error.location.line, error.location.column) == (6, 5)
     assert "unknown variable 'y'" in error.message
-    assert error.render().splitlines()[1:] == ["    x && y", "         ^"]
+    assert error.render().splitlines()[1:] == ["        y", "        ^"]
