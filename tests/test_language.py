@@ -230,3 +230,30 @@ def test_errors_in_block_scalars_point_at_their_own_line() -> None:
     assert error.location is not None and (error.location.line, error.location.column) == (6, 5)
     assert "unknown variable 'y'" in error.message
     assert error.render().splitlines()[1:] == ["        y", "        ^"]
+
+
+def test_the_design_pages_example_reports_exactly_what_it_leaves_out() -> None:
+    with pytest.raises(ModelErrors) as raised:
+        load_model(HERE / "models" / "model_format_example.yaml")
+    found = [(e.location.line, e.location.column, e.path, e.message) for e in raised.value]  # type: ignore[union-attr]
+    assert found == [
+        (
+            49,
+            22,
+            "operations.scan.variants.red.goal",
+            "unknown variable 'camera.color' in the goal",
+        ),
+        (49, 56, "operations.scan.variants.red.effects", "unknown variable 'color' in the effects"),
+        (
+            50,
+            22,
+            "operations.scan.variants.green.goal",
+            "unknown variable 'camera.color' in the goal",
+        ),
+        (
+            50,
+            56,
+            "operations.scan.variants.green.effects",
+            "unknown variable 'color' in the effects",
+        ),
+    ]

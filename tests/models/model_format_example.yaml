@@ -1,0 +1,62 @@
+# MODEL-FORMAT.md's example exactly as the design page writes it: `scan` refers to a camera
+# resource and a color decision variable that it leaves out, which the loader must report.
+model: conveyor_robot
+defaults:
+  effect_timeout: 10s          # durations: 250ms, 2s, 1.5min; or none
+  max_steps: 30                # planning bound: transitions (optimal) or rounds (fast)
+  tick_period: 100ms
+  recheck_period: 2s
+  availability_timeout: 5s
+  livelock_bound: 100
+  plan_budget: 2s              # time budget of one planning call
+resources:
+  conveyor:
+    measured:  {s1: bool = true, s2: bool = false}
+    goal:      {motor: bool = false}
+    estimated: {between: bool = false}
+    controlled:
+      start: "!motor / motor := true"
+      stop:  "motor / motor := false"
+    effects:
+      depart: {do: "motor && s1 && !between / s1 := false, between := true", timeout: 2s}
+      arrive: "motor && between / between := false, s2 := true"
+  robot:
+    goal:     {ref: "{home, conveyor, bin} = home", grip: bool = false}
+    measured: {act: "{home, conveyor, bin} = home", holding: bool = false}
+    controlled:
+      to_conveyor: "act == ref / ref := conveyor"
+      to_bin:      "act == ref / ref := bin"
+      to_home:     "act == ref / ref := home"
+      close:       "!grip / grip := true"
+      open:        "grip / grip := false"
+    effects:
+      reach: "act != ref / act := ref"
+      pick:  "grip && !holding && act == conveyor && conveyor.s2 / holding := true, conveyor.s2 := false"
+      drop:  "!grip && holding / holding := false"
+    maintenance:
+      reset: "true / ref := home, act := home, grip := false"
+specs:
+  no_motor_near_robot: "!(conveyor.motor && (robot.act == conveyor || robot.ref == conveyor))"
+decisions:
+  product: "{s1, s2, robot, bin} = s1"
+operations:
+  move:   {pre: "product == s1", goal: "conveyor.s2", effects: "product := s2"}
+  pick:   {pre: "product == s2", goal: "robot.holding && robot.act == conveyor", effects: "product := robot"}
+  place:  {pre: "product == robot", goal: "robot.act == bin && !robot.holding", effects: "product := bin"}
+  scan:
+    pre: "product == s2"
+    variants:
+      red:   {goal: "camera.color == red",   effects: "color := red"}
+      green: {goal: "camera.color == green", effects: "color := green"}
+intentions:
+  deliver: {goal: "product == bin", start: true, reset: [product]}
+operation_specs:
+  pick_after_move: {before: [move, pick]}          # precedence
+  one_at_a_time:   "!(op.pick == executing && op.place == executing)"
+verify:
+  motor_safe: {ctl: "AG !(conveyor.motor && robot.act == conveyor)"}
+  delivers:   {ctl: "AG (product == s1 -> EF product == bin)"}   # always still possible
+  settles:    {ltl: "G (conveyor.s2 -> !conveyor.between)"}
+  never_both: {invar: "!(robot.holding && conveyor.s2)"}
+fairness:                      # optional: assumptions for liveness (NuSMV JUSTICE)
+  - "!conveyor.motor || conveyor.s2"
