@@ -346,6 +346,7 @@ class ModelBuilder(_Builder):
         ltl: str | None = None,
         invar: str | None = None,
         from_any: bool = False,
+        doc: str = "",
     ) -> ModelBuilder:
         """A verification property: exactly one of `ctl`, `ltl`, `invar`."""
         where = _call_site()
@@ -363,6 +364,7 @@ class ModelBuilder(_Builder):
                 PropertyKind(kind),
                 _src(text, where),
                 from_any,
+                doc,
             )
         )
         return self

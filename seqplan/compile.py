@@ -449,8 +449,9 @@ class _Compiler:
             scope = Scope(
                 readable=_DECISION_ONLY,
                 operations=self.resolver.operations,
+                intentions=frozenset(i.name.name for i in self.draft.intentions),
                 readable_hint="operation specifications read decision variables and"
-                " operation states only",
+                " the states of operations and intentions only",
             )
             predicate = self.predicate(draft.predicate, draft.path, scope, "the specification")
             if not ok or predicate is None:
@@ -500,6 +501,7 @@ class _Compiler:
             text=draft.text.text.strip(),
             predicate=predicate,
             from_any=draft.from_any,
+            doc=draft.doc,
             location=draft.name.location,
         )
 

@@ -67,7 +67,12 @@ def describe_transition(transition: Transition) -> dict[str, Any]:
 
 
 def describe_spec(spec: Spec) -> dict[str, Any]:
-    return {"name": spec.name, "resource": spec.resource, "invariant": format_expr(spec.predicate)}
+    return {
+        "name": spec.name,
+        "resource": spec.resource,
+        "invariant": format_expr(spec.predicate),
+        "doc": spec.doc,
+    }
 
 
 def describe_operation(operation: Operation) -> dict[str, Any]:
@@ -110,6 +115,7 @@ def describe_property(prop: Property) -> dict[str, Any]:
         "kind": prop.kind.value,
         "formula": prop.text,
         "from": "any" if prop.from_any else "initial",
+        "doc": prop.doc,
     }
 
 
@@ -125,6 +131,7 @@ def describe_model(model: Model) -> dict[str, Any]:
                 "variables": [describe_variable(v) for v in r.variables],
                 "transitions": [describe_transition(t) for t in r.transitions],
                 "specs": [describe_spec(s) for s in r.specs],
+                "doc": r.doc,
             }
             for r in model.resources
         ],

@@ -147,6 +147,7 @@ class DraftProperty:
     kind: PropertyKind
     text: Src
     from_any: bool = False
+    doc: str = ""
 
 
 @dataclass

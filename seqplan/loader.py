@@ -328,7 +328,7 @@ class _Reader:
             return None
         if root is None:
             self.error(
-                "the file is empty: a model needs at least 'model: NAME' and 'resources:'",
+                "the file is empty: a model needs at least 'resources:' and usually 'model: NAME'",
                 Location(self.file, 1, 1),
                 "",
             )
@@ -813,9 +813,10 @@ class _Reader:
                     self.value_at(mapping, "from"),
                     _join(path, "from"),
                 )
+        doc = self.doc(mapping, path) if "doc" in mapping else ""
         if src is not None:
             draft.properties.append(
-                DraftProperty(self.named(parent, key), path, PropertyKind(kind), src, from_any)
+                DraftProperty(self.named(parent, key), path, PropertyKind(kind), src, from_any, doc)
             )
 
     def fairness(self, root: CommentedMap, draft: DraftModel) -> None:

@@ -201,6 +201,7 @@ class Property:
     """The parsed invariant, for `invar` properties."""
     from_any: bool = False
     """Check from every state instead of the initial one."""
+    doc: str = ""
     location: Location | None = field(default=None, compare=False, repr=False)
 
 

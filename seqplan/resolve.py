@@ -28,9 +28,10 @@ from seqplan.expr import (
     Var,
     format_expr,
 )
-from seqplan.model import OPERATION_STATES, Variable, VarKind
+from seqplan.model import INTENTION_STATES, OPERATION_STATES, Variable, VarKind
 
 OPERATION_STATE_DOMAIN = EnumDomain(OPERATION_STATES)
+INTENTION_STATE_DOMAIN = EnumDomain(INTENTION_STATES)
 
 
 class _Int:
@@ -62,6 +63,8 @@ class Scope:
     """Kinds of variables the expression may read; None: any."""
     operations: frozenset[str] | None = None
     """Operations whose state (`op.NAME`) may be read; None: no operation states here."""
+    intentions: frozenset[str] | None = None
+    """Intentions whose state (`intention.NAME`) may be read; None: none here."""
     readable_hint: str = ""
     """Why some kinds are not readable, added to the message."""
 
@@ -153,8 +156,8 @@ class _Check:
 
     def name(self, node: Name) -> tuple[Expr, Type]:
         text = node.text
-        if text.startswith("op.") and text.count(".") == 1:
-            return self.operation_state(node)
+        if text.startswith(("op.", "intention.")) and text.count(".") == 1:
+            return self.activity_state(node)
         variable = self.r.lookup(text, self.scope)
         if variable is None:
             return node, PENDING
@@ -168,17 +171,21 @@ class _Check:
             )
         return Var(variable.name, node.span), variable.domain
 
-    def operation_state(self, node: Name) -> tuple[Expr, Type]:
-        op = node.text.split(".", 1)[1]
-        if self.scope.operations is None:
+    def activity_state(self, node: Name) -> tuple[Expr, Type]:
+        """`op.NAME` or `intention.NAME`: the state of an operation or an intention."""
+        prefix, name = node.text.split(".", 1)
+        what = "operation" if prefix == "op" else "intention"
+        if self.scope.operations is None or self.scope.intentions is None:
             raise self.error(
-                f"operation state {node.text} read",
+                f"{what} state {node.text} read",
                 node.span,
-                "operation states may only be read in operation_specs",
+                f"{what} states may only be read in operation_specs",
             )
-        if op not in self.scope.operations:
-            raise self.error(f"unknown operation '{op}' in {node.text}", node.span)
-        return Var(node.text, node.span), OPERATION_STATE_DOMAIN
+        known = self.scope.operations if prefix == "op" else self.scope.intentions
+        if name not in known:
+            raise self.error(f"unknown {what} '{name}' in {node.text}", node.span)
+        domain = OPERATION_STATE_DOMAIN if prefix == "op" else INTENTION_STATE_DOMAIN
+        return Var(node.text, node.span), domain
 
     def unknown(self, node: Name) -> _Failed:
         text = node.text

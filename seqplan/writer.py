@@ -201,4 +201,6 @@ def _property(prop: Property) -> CommentedMap:
     out[prop.kind.value] = _q(prop.text)
     if prop.from_any:
         out["from"] = "any"
+    if prop.doc:
+        out["doc"] = prop.doc
     return out

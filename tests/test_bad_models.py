@@ -1554,7 +1554,7 @@ def test_empty_file(tmp_path: Path) -> None:
         path="",
         line=1,
         column=1,
-        message="the file is empty: a model needs at least 'model: NAME' and 'resources:'",
+        message="the file is empty: a model needs at least 'resources:' and usually 'model: NAME'",
     )
 
 

@@ -98,7 +98,9 @@ def test_intentions_operation_specs_properties_fairness_defaults(sink) -> None: 
     assert produce.start and produce.reset == ("part", "done")
     assert produce.pre == Binary(">=", Var("batch"), Const(-1))
     assert not idle.start and idle.pre is None and idle.goal == Not(Var("done"))
-    order, one = sink.operation_specs
+    order, one, quiet = sink.operation_specs
+    assert quiet.predicate.left.left == Var("intention.idle_cell")
+    assert sink.properties[0].doc == "never lift under pressure"
     assert isinstance(order, Precedence) and order.order == ("stamp", "unload")
     assert isinstance(one, OperationInvariant)
     assert one.predicate.operand.left.left == Var("op.stamp")
@@ -172,7 +174,12 @@ def kitchen_sink_in_python() -> ModelBuilder:
     b.intention("idle_cell", "!done")
     b.precedence("order", "stamp", "unload")
     b.operation_invariant("one", "!(op.stamp == executing && op.unload == executing)")
-    b.verify("safe", ctl="AG !(press.cmd == lift && press.pressure == 5)")
+    b.operation_invariant("quiet", "intention.idle_cell == executing -> op.stamp != executing")
+    b.verify(
+        "safe",
+        ctl="AG !(press.cmd == lift && press.pressure == 5)",
+        doc="never lift under pressure",
+    )
     b.verify("eventually", ltl="G F !press.down", from_any=True)
     b.verify("bounded", invar="press.count <= 3")
     b.fairness("!press.down")

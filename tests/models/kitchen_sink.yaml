@@ -62,8 +62,9 @@ intentions:
 operation_specs:
   order: {before: [stamp, unload]}
   one: "!(op.stamp == executing && op.unload == executing)"
+  quiet: "intention.idle_cell == executing -> op.stamp != executing"
 verify:
-  safe: {ctl: "AG !(press.cmd == lift && press.pressure == 5)"}
+  safe: {ctl: "AG !(press.cmd == lift && press.pressure == 5)", doc: "never lift under pressure"}
   eventually: {ltl: "G F !press.down", from: any}
   bounded: {invar: "press.count <= 3", from: initial}
 fairness:
