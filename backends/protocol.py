@@ -1,0 +1,58 @@
+"""What the runtime and the CLI ask of a backend: one small protocol per capability.
+
+A planner answers a `PlanningProblem` with a `PlanResult` (found, no plan, unknown) and can
+be cancelled from another thread; a checker proves or refutes invariants. Backends are
+chosen by the caller and handed in, so the runtime never imports a solver itself.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import Enum
+from typing import Protocol
+
+from seqplan.expr import Expr
+from seqplan.planning import Plan, PlanningProblem, PlanResult
+
+
+class Planner(Protocol):
+    """Finds plans for one model; built once per model version and reused."""
+
+    name: str
+
+    def plan(self, problem: PlanningProblem) -> PlanResult:
+        """Blocking: run it in an executor thread. Answers within `problem.budget`."""
+        ...
+
+    def cancel(self) -> None:
+        """From another thread: make a running `plan` return `unknown` soon."""
+        ...
+
+
+class Verdict(Enum):
+    HOLDS = "holds"
+    """Proven for every reachable state."""
+    VIOLATED = "violated"
+    """A counterexample exists; the result carries it."""
+    UNKNOWN = "unknown"
+    """Neither proven nor refuted up to the bound (or within the budget)."""
+
+
+@dataclass(frozen=True)
+class CheckResult:
+    verdict: Verdict
+    seconds: float
+    bound: int
+    """The depth up to which no counterexample exists (for `holds`: the induction depth)."""
+    trace: Plan | None = None
+    """For `violated`: a path from a start state into a state where the invariant fails."""
+    method: str = ""
+    """How the verdict was reached: `bmc`, `k-induction`, ..."""
+
+
+class InvariantChecker(Protocol):
+    name: str
+
+    def check_invariant(
+        self, invariant: Expr, *, from_any: bool, max_depth: int, budget: float
+    ) -> CheckResult: ...

@@ -1,0 +1,184 @@
+"""A model as a transition system: the transitions the planners and the runner consider.
+
+The model's transitions (resources', model-level ones, and each operation variant as an
+automatic transition, SEMANTICS §7), with expressions compiled to Python closures so the
+runner's tick, plan replay and the explicit-state oracles in tests evaluate them quickly.
+The meaning is exactly `seqplan.semantics`; this only makes it fast.
+"""
+
+from __future__ import annotations
+
+import itertools
+import operator
+from collections.abc import Callable, Iterable, Iterator, Mapping
+from dataclasses import dataclass
+from functools import cached_property
+
+from seqplan.domains import Domain, Value
+from seqplan.expr import Binary, Const, Expr, Name, Not, Var, variables_of
+from seqplan.model import Model, Spec, Transition, TransitionKind
+
+State = Mapping[str, Value]
+Evaluator = Callable[[State], Value]
+
+_OPS: dict[str, Callable[[Value, Value], Value]] = {
+    "==": operator.eq,
+    "!=": operator.ne,
+    "<": operator.lt,
+    "<=": operator.le,
+    ">": operator.gt,
+    ">=": operator.ge,
+    "+": operator.add,
+    "-": operator.sub,
+    "<->": lambda a, b: bool(a) == bool(b),
+}
+
+
+def compile_expr(expr: Expr) -> Evaluator:
+    """A closure computing `seqplan.semantics.evaluate(expr, state)`."""
+    if isinstance(expr, Const):
+        value = expr.value
+        return lambda state: value
+    if isinstance(expr, Var):
+        name = expr.name
+        return lambda state: state[name]
+    if isinstance(expr, Not):
+        inner = compile_expr(expr.operand)
+        return lambda state: not inner(state)
+    if isinstance(expr, Name):
+        raise TypeError(f"unresolved name {expr.text!r}")
+    left, right = compile_expr(expr.left), compile_expr(expr.right)
+    if expr.op == "&&":
+        return lambda state: bool(left(state)) and bool(right(state))
+    if expr.op == "||":
+        return lambda state: bool(left(state)) or bool(right(state))
+    if expr.op == "->":
+        return lambda state: (not left(state)) or bool(right(state))
+    op = _OPS[expr.op]
+    return lambda state: op(left(state), right(state))
+
+
+def reads_of(transition: Transition) -> frozenset[str]:
+    """Variables a transition's enabledness depends on: its guard, right-hand sides, targets."""
+    found = set(variables_of(transition.guard))
+    for action in transition.actions:
+        found.add(action.target)
+        if action.value is not None:
+            found |= variables_of(action.value)
+    return frozenset(found)
+
+
+@dataclass(frozen=True)
+class CompiledTransition:
+    transition: Transition
+    guard: Evaluator
+    fixed: tuple[tuple[str, Evaluator], ...]
+    free: tuple[str, ...]
+
+    @property
+    def name(self) -> str:
+        return self.transition.name
+
+    @property
+    def kind(self) -> TransitionKind:
+        return self.transition.kind
+
+
+class System:
+    """The transitions of a model that planning and running consider, compiled.
+
+    Maintenance transitions are included only for recovery planning. Effects without a
+    timeout are spontaneous world events (an operator entering a zone): no plan waits for
+    one, so they are left out here too (the runner still recognises them when they happen).
+    """
+
+    def __init__(self, model: Model, *, maintenance: bool = False) -> None:
+        self.model = model
+        self.domains: dict[str, Domain] = {n: v.domain for n, v in model.variables.items()}
+        chosen = [
+            t
+            for t in (*model.all_transitions, *_operation_transitions(model))
+            if (maintenance or t.kind is not TransitionKind.MAINTENANCE)
+            and not (t.kind is TransitionKind.EFFECT and t.timeout is None)
+        ]
+        self.transitions = tuple(self._compile(t) for t in chosen)
+        self.by_name = {t.name: t for t in self.transitions}
+        self.automatic = tuple(t for t in self.transitions if t.kind is TransitionKind.AUTOMATIC)
+        self.specs: tuple[Spec, ...] = model.all_specs
+        self._spec_checks = tuple((s, compile_expr(s.predicate)) for s in self.specs)
+
+    def _compile(self, transition: Transition) -> CompiledTransition:
+        fixed = tuple(
+            (a.target, compile_expr(a.value)) for a in transition.actions if a.value is not None
+        )
+        free = tuple(a.target for a in transition.actions if a.value is None)
+        return CompiledTransition(transition, compile_expr(transition.guard), fixed, free)
+
+    @cached_property
+    def variables(self) -> tuple[str, ...]:
+        return tuple(self.domains)
+
+    def successors(
+        self, transition: CompiledTransition, state: State
+    ) -> Iterator[dict[str, Value]]:
+        """As `seqplan.semantics.successors`: empty where not enabled."""
+        if not transition.guard(state):
+            return
+        updates: dict[str, Value] = {}
+        for target, value_of in transition.fixed:
+            value = value_of(state)
+            if not self.domains[target].contains(value):
+                return
+            updates[target] = value
+        if not transition.free:
+            if any(state[k] != v for k, v in updates.items()):
+                after = dict(state)
+                after.update(updates)
+                yield after
+            return
+        choices = [self.domains[name].values() for name in transition.free]
+        for picked in itertools.product(*choices):
+            after = dict(state)
+            after.update(updates)
+            after.update(zip(transition.free, picked, strict=True))
+            if after != state:
+                yield after
+
+    def enabled(self, transition: CompiledTransition, state: State) -> bool:
+        return next(self.successors(transition, state), None) is not None
+
+    def enabled_automatic(
+        self, state: State, disabled: Iterable[str] = ()
+    ) -> list[CompiledTransition]:
+        off = set(disabled)
+        return [t for t in self.automatic if t.name not in off and self.enabled(t, state)]
+
+    def violated_specs(self, state: State) -> list[Spec]:
+        return [spec for spec, check in self._spec_checks if not check(state)]
+
+    def specs_hold(self, state: State) -> bool:
+        return all(check(state) for _, check in self._spec_checks)
+
+    def falsifiers(
+        self, goal: Evaluator, state: State, disabled: Iterable[str] = ()
+    ) -> list[CompiledTransition]:
+        """Enabled uncontrollable transitions with a timeout that could make `goal` false.
+
+        A goal is *stable* in a state where it holds and this list is empty (SEMANTICS §9):
+        automatic transitions fire at once, effects with a timeout are expected to happen.
+        """
+        off = set(disabled)
+        found = []
+        for t in self.transitions:
+            if t.name in off or t.kind not in (TransitionKind.AUTOMATIC, TransitionKind.EFFECT):
+                continue
+            if any(not goal(after) for after in self.successors(t, state)):
+                found.append(t)
+        return found
+
+    def stable(self, goal: Evaluator, state: State, disabled: Iterable[str] = ()) -> bool:
+        return bool(goal(state)) and not self.falsifiers(goal, state, disabled)
+
+
+def _operation_transitions(model: Model) -> list[Transition]:
+    return [t for op in model.operations for t in op.transitions()]
