@@ -88,6 +88,10 @@ class ModelErrors(SeqplanError):
         self.errors = sorted(errors, key=_reading_order)
         super().__init__(self.render())
 
+    @classmethod
+    def single(cls, message: str, location: Location | None = None, path: str = "") -> ModelErrors:
+        return cls([ModelError(message, location, path)])
+
     def __iter__(self) -> Iterator[ModelError]:
         return iter(self.errors)
 

@@ -133,9 +133,7 @@ def replay(system: System, problem: PlanningProblem, steps: Sequence[PlanStep]) 
     return Replay(True)
 
 
-def _step_failure(
-    system: System, problem: PlanningProblem, state: State, step: PlanStep
-) -> str:
+def _step_failure(system: System, problem: PlanningProblem, state: State, step: PlanStep) -> str:
     transition = system.by_name.get(step.transition)
     if transition is None:
         return f"{step.transition} is not a transition the planner may take"
@@ -174,9 +172,7 @@ def dependencies(system: System, transitions: Sequence[str]) -> tuple[frozenset[
     for j in range(len(transitions)):
         result.append(
             frozenset(
-                i
-                for i in range(j)
-                if writes[i] & (reads[j] | writes[j]) or reads[i] & writes[j]
+                i for i in range(j) if writes[i] & (reads[j] | writes[j]) or reads[i] & writes[j]
             )
         )
     return tuple(result)

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from functools import cached_property
 
 from seqplan.domains import Domain, Value
-from seqplan.expr import Binary, Const, Expr, Name, Not, Var, variables_of
+from seqplan.expr import Const, Expr, Name, Not, Var, variables_of
 from seqplan.model import Model, Spec, Transition, TransitionKind
 
 State = Mapping[str, Value]

@@ -17,11 +17,18 @@ from typing import Any, TypeVar
 import click
 
 from seqplan import __name__ as _package
+from seqplan.backends.sat import SatPlanner
 from seqplan.describe import describe_model
-from seqplan.errors import ModelErrors
+from seqplan.domains import Value
+from seqplan.errors import ModelError, ModelErrors
 from seqplan.loader import load_model
 from seqplan.model import Model
+from seqplan.planning import Mode, PlanningProblem, PlanStatus
+from seqplan.query import parse_assignment, resolve_predicate
+from seqplan.tui.checks import check_properties, render_checks, select_properties
+from seqplan.tui.plans import render_plan
 from seqplan.tui.show import render_model
+from seqplan.tui.tables import result_json
 
 EXIT_OK = 0
 EXIT_NEGATIVE = 1
@@ -67,6 +74,101 @@ def show(model: str, as_json: bool) -> None:
         click.echo(json.dumps(describe_model(loaded), indent=2))
     else:
         render_model(loaded)
+
+
+def _start_state(model: Model, assignments: tuple[str, ...]) -> dict[str, Value]:
+    state = model.initial_state()
+    errors = []
+    for text in assignments:
+        try:
+            name, value = parse_assignment(model, text)
+        except ModelErrors as error:
+            errors.extend(error.errors)
+            continue
+        state[name] = value
+    if errors:
+        raise ModelErrors(errors)
+    return state
+
+
+@cli.command()
+@click.argument("model", type=click.Path(dir_okay=False))
+@click.option("--goal", "goal_text", required=True, help="The goal, a predicate in full names.")
+@click.option(
+    "--from", "assignments", multiple=True, metavar="NAME=VALUE", help="Start value (repeatable)."
+)
+@click.option("--max-steps", type=click.IntRange(min=0), help="Bound (default: the model's).")
+@click.option("--optimal", is_flag=True, help="The fewest transitions, proven.")
+@click.option("--budget", type=click.FloatRange(min=0, min_open=True), help="Seconds to search.")
+@click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
+@reports_bad_input
+def plan(
+    model: str,
+    goal_text: str,
+    assignments: tuple[str, ...],
+    max_steps: int | None,
+    optimal: bool,
+    budget: float | None,
+    as_json: bool,
+) -> None:
+    """Plan from the initial state (or --from values) to a stable --goal."""
+    loaded = _load(model)
+    errors: list[ModelError] = []
+    try:
+        goal = resolve_predicate(loaded, goal_text, "--goal")
+    except ModelErrors as error:
+        errors += error.errors
+    try:
+        start = _start_state(loaded, assignments)
+    except ModelErrors as error:
+        errors += error.errors
+    if errors:
+        raise ModelErrors(errors)
+    problem = PlanningProblem(
+        initial=start,
+        goal=goal,
+        max_steps=max_steps if max_steps is not None else loaded.defaults.max_steps,
+        budget=budget if budget is not None else loaded.defaults.plan_budget,
+        mode=Mode.OPTIMAL if optimal else Mode.FAST,
+    )
+    result = SatPlanner(loaded).plan(problem)
+    if as_json:
+        click.echo(json.dumps(result_json(result), indent=2))
+    else:
+        render_plan(result, goal_text)
+    sys.exit(EXIT_OK if result.status is PlanStatus.FOUND else EXIT_NEGATIVE)
+
+
+@cli.command()
+@click.argument("model", type=click.Path(dir_okay=False))
+@click.option("--property", "names", multiple=True, help="Check only this property (repeatable).")
+@click.option(
+    "--depth", type=click.IntRange(min=0), help="Deepest path to search (default: max_steps)."
+)
+@click.option(
+    "--budget",
+    type=click.FloatRange(min=0, min_open=True),
+    default=10.0,
+    show_default=True,
+    help="Seconds per property.",
+)
+@click.option("--json", "as_json", is_flag=True, help="Print the results as JSON.")
+@reports_bad_input
+def check(
+    model: str, names: tuple[str, ...], depth: int | None, budget: float, as_json: bool
+) -> None:
+    """Prove or refute the model's `verify` properties (invariants, with the SAT backend)."""
+    loaded = _load(model)
+    chosen = select_properties(loaded, names)
+    outcomes = check_properties(
+        loaded, chosen, depth if depth is not None else loaded.defaults.max_steps, budget
+    )
+    if as_json:
+        click.echo(json.dumps([o.as_json() for o in outcomes], indent=2))
+    else:
+        render_checks(outcomes)
+    negative = any(o.verdict in ("violated", "unknown") for o in outcomes)
+    sys.exit(EXIT_NEGATIVE if negative else EXIT_OK)
 
 
 def main() -> None:

@@ -1,0 +1,433 @@
+"""The unrolled transition relation as clauses: bounded model checking per SEMANTICS §9.
+
+One `Unrolling` per model and mode, grown a layer at a time and kept: the initial state, the
+goal, the transitions switched off and the frozen variables are all assumptions, so a replan
+from a new state is incremental solving on the same solver, not a new encoding.
+
+States are one-hot (booleans one literal); expressions are Tseitin gates, cached per layer.
+Steps are sequential (exactly one transition: optimal mode, checking) or parallel (a set of
+transitions that can be applied one after another in any order without disturbing each
+other, the specifications or the automatic transitions: fast mode).
+"""
+
+from __future__ import annotations
+
+import itertools
+import operator
+from collections.abc import Callable, Iterable, Mapping, Sequence
+
+from pysat.card import CardEnc, EncType
+from pysat.solvers import Solver
+
+from seqplan.domains import BoolDomain, Domain, Value
+from seqplan.expr import ARITH_OPS, Binary, Const, Expr, Not, Var, variables_of
+from seqplan.model import TransitionKind
+from seqplan.system import CompiledTransition, System, reads_of
+
+Subst = Mapping[str, Expr]
+"""Variables replaced by expressions over the same layer: the state after a transition."""
+
+_ORDER: dict[str, Callable[[int, int], bool]] = {
+    "<": operator.lt,
+    "<=": operator.le,
+    ">": operator.gt,
+    ">=": operator.ge,
+}
+
+
+class Unrolling:
+    """States 0..n and the steps between them, as clauses on one incremental solver."""
+
+    def __init__(self, system: System, *, parallel: bool, solver: str = "glucose4") -> None:
+        self.system = system
+        self.parallel = parallel
+        self.top = 0
+        self.solver = Solver(name=solver)
+        self.true = self._new()
+        self.solver.add_clause([self.true])
+        self.states = 0
+        self.steps = 0
+        self.switch = {t.name: self._new() for t in system.transitions}
+        """`on_t`: assumed true unless the transition is switched off."""
+        self._frozen: dict[str, int] = {}
+        self._goals: dict[tuple[Expr, int], int] = {}
+        self._completions: dict[tuple[str, int], int] = {}
+        self._gates: dict[tuple[object, ...], int] = {}
+        self._exprs: dict[tuple[Expr, int, tuple[tuple[str, Expr], ...]], int] = {}
+        self._vars: dict[tuple[str, Value, int], int] = {}
+        self._acts: dict[tuple[str, int], int] = {}
+        self._urgent: list[int] = []
+        self.clauses = 0
+        self._analyse()
+
+    # static analysis ---------------------------------------------------------------------
+
+    def _analyse(self) -> None:
+        ts = self.system.transitions
+        self.writers: dict[str, list[str]] = {x: [] for x in self.system.variables}
+        self.readers: dict[str, list[str]] = {x: [] for x in self.system.variables}
+        for t in ts:
+            for x in t.transition.writes:
+                self.writers[x].append(t.name)
+            for x in reads_of(t.transition):
+                self.readers[x].append(t.name)
+        automatic_reads = [reads_of(a.transition) for a in self.system.automatic]
+        self.triggers = [
+            t.name for t in ts if any(t.transition.writes & reads for reads in automatic_reads)
+        ]
+        """Transitions whose writes may enable or disable an automatic transition."""
+        groups: list[list[str]] = []
+        for spec in self.system.specs:
+            names = variables_of(spec.predicate)
+            groups.append(sorted({w for x in names for w in self.writers[x]}))
+        for reads in automatic_reads:
+            groups.append(sorted({w for x in reads for w in self.writers[x]}))
+        pairs: set[tuple[str, str]] = set()
+        for x in self.system.variables:
+            for w in self.writers[x]:
+                for r in self.readers[x]:
+                    if w != r:
+                        pairs.add((min(w, r), max(w, r)))
+        self.exclusive_groups = [g for g in dict.fromkeys(map(tuple, groups)) if len(g) > 1]
+        """Sets of transitions of which at most one may be in a parallel step."""
+        self.exclusive_pairs = sorted(pairs)
+
+    # literals and gates ------------------------------------------------------------------
+
+    def _new(self) -> int:
+        self.top += 1
+        return self.top
+
+    def _add(self, clause: list[int]) -> None:
+        self.solver.add_clause(clause)
+        self.clauses += 1
+
+    def lit(self, name: str, value: Value, i: int) -> int:
+        """The literal `name == value` in state i."""
+        domain = self.system.domains[name]
+        if isinstance(domain, BoolDomain):
+            base = self._vars[(name, True, i)]
+            return base if value else -base
+        if not domain.contains(value):
+            return -self.true
+        return self._vars[(name, value, i)]
+
+    def act(self, name: str, i: int) -> int:
+        """The literal "transition `name` is taken in step i" (from state i to i+1)."""
+        return self._acts[(name, i)]
+
+    def _and(self, lits: Iterable[int]) -> int:
+        items = sorted(set(lits))
+        if -self.true in items or any(-x in items for x in items):
+            return -self.true
+        items = [x for x in items if x != self.true]
+        if not items:
+            return self.true
+        if len(items) == 1:
+            return items[0]
+        key = ("and", *items)
+        gate = self._gates.get(key)
+        if gate is None:
+            gate = self._new()
+            for x in items:
+                self._add([-gate, x])
+            self._add([gate, *(-x for x in items)])
+            self._gates[key] = gate
+        return gate
+
+    def _or(self, lits: Iterable[int]) -> int:
+        return -self._and(-x for x in lits)
+
+    def _iff(self, a: int, b: int) -> int:
+        return self._or([self._and([a, b]), self._and([-a, -b])])
+
+    # expressions -------------------------------------------------------------------------
+
+    def values(self, expr: Expr, i: int, subst: Subst | None = None) -> dict[Value, int]:
+        """For each value the expression can take in state i, the literal that it does."""
+        if isinstance(expr, Const):
+            return {expr.value: self.true}
+        if isinstance(expr, Var):
+            if subst is not None and expr.name in subst:
+                return self.values(subst[expr.name], i)
+            domain = self.system.domains.get(expr.name)
+            assert domain is not None, expr.name
+            return {v: self.lit(expr.name, v, i) for v in domain.values()}
+        if isinstance(expr, Binary) and expr.op in ARITH_OPS:
+            left, right = self.values(expr.left, i, subst), self.values(expr.right, i, subst)
+            combined: dict[Value, list[int]] = {}
+            for (a, la), (b, lb) in itertools.product(left.items(), right.items()):
+                assert isinstance(a, int) and isinstance(b, int)
+                value = a + b if expr.op == "+" else a - b
+                combined.setdefault(value, []).append(self._and([la, lb]))
+            return {v: self._or(ls) for v, ls in combined.items()}
+        p = self.pred(expr, i, subst)
+        return {True: p, False: -p}
+
+    def pred(self, expr: Expr, i: int, subst: Subst | None = None) -> int:
+        """The literal "the predicate holds in state i" (after `subst`, if given)."""
+        key = (expr, i, tuple(sorted(subst.items())) if subst else ())
+        found = self._exprs.get(key)
+        if found is None:
+            found = self._pred(expr, i, subst)
+            self._exprs[key] = found
+        return found
+
+    def _pred(self, expr: Expr, i: int, subst: Subst | None) -> int:
+        if isinstance(expr, Const):
+            return self.true if expr.value else -self.true
+        if isinstance(expr, Var):
+            return self.values(expr, i, subst)[True]
+        if isinstance(expr, Not):
+            return -self.pred(expr.operand, i, subst)
+        assert isinstance(expr, Binary)
+        op = expr.op
+        if op in ("&&", "||", "->", "<->"):
+            a, b = self.pred(expr.left, i, subst), self.pred(expr.right, i, subst)
+            if op == "&&":
+                return self._and([a, b])
+            if op == "||":
+                return self._or([a, b])
+            if op == "->":
+                return self._or([-a, b])
+            return self._iff(a, b)
+        left, right = self.values(expr.left, i, subst), self.values(expr.right, i, subst)
+        if op in ("==", "!="):
+            equal = self._or(self._and([la, right[v]]) for v, la in left.items() if v in right)
+            return equal if op == "==" else -equal
+        test = _ORDER[op]
+        return self._or(
+            self._and([la, lb])
+            for (a, la), (b, lb) in itertools.product(left.items(), right.items())
+            if isinstance(a, int) and isinstance(b, int) and test(a, b)
+        )
+
+    def in_domain(self, t: CompiledTransition, i: int) -> int:
+        """Every fixed action of t yields a value inside its target's domain, in state i."""
+        outside = []
+        for action in t.transition.actions:
+            if action.value is None:
+                continue
+            domain = self.system.domains[action.target]
+            outside += [
+                lit for v, lit in self.values(action.value, i).items() if not domain.contains(v)
+            ]
+        return -self._or(outside)
+
+    def can_change(self, t: CompiledTransition, i: int) -> int:
+        """Taking t in state i would change the state (SEMANTICS §2: else not enabled)."""
+        options = []
+        for action in t.transition.actions:
+            if action.value is None:
+                if self.system.domains[action.target].size() > 1:
+                    return self.true
+                continue
+            current = self.values(Var(action.target), i)
+            options += [
+                self._and([lit, -current[v]])
+                for v, lit in self.values(action.value, i).items()
+                if v in current
+            ]
+        return self._or(options)
+
+    def enabled(self, t: CompiledTransition, i: int) -> int:
+        return self._and(
+            [
+                self.switch[t.name],
+                self.pred(t.transition.guard, i),
+                self.in_domain(t, i),
+                self.can_change(t, i),
+            ]
+        )
+
+    # layers ------------------------------------------------------------------------------
+
+    def ensure(self, horizon: int) -> None:
+        """Encode states 0..horizon and the steps between them."""
+        while self.states <= horizon:
+            self._state(self.states)
+            self.states += 1
+        while self.steps < horizon:
+            self._step(self.steps)
+            self.steps += 1
+
+    def _state(self, i: int) -> None:
+        for name, domain in self.system.domains.items():
+            if isinstance(domain, BoolDomain):
+                self._vars[(name, True, i)] = self._new()
+                continue
+            lits = []
+            for v in domain.values():
+                self._vars[(name, v, i)] = lit = self._new()
+                lits.append(lit)
+            self._exactly_one(lits)
+        for spec in self.system.specs:
+            self._add([self.pred(spec.predicate, i)])
+        urgent = self._new()
+        for a in self.system.automatic:
+            self._add([-self.enabled(a, i), urgent])
+        # `urgent` is true where an automatic transition is enabled (and may be where none
+        # is: that only forbids more); non-automatic steps from state i are then excluded
+        self._urgent.append(urgent)
+
+    def _exactly_one(self, lits: Sequence[int], extra: Sequence[int] = ()) -> None:
+        self._add([*extra, *lits])
+        self._at_most_one(lits, extra)
+
+    def _at_most_one(self, lits: Sequence[int], extra: Sequence[int] = ()) -> None:
+        if len(lits) <= 5:
+            for a, b in itertools.combinations(lits, 2):
+                self._add([*extra, -a, -b])
+            return
+        encoded = CardEnc.atmost(list(lits), bound=1, top_id=self.top, encoding=EncType.seqcounter)
+        self.top = max(self.top, int(encoded.nv))
+        for clause in encoded.clauses:
+            self._add([*extra, *clause])
+
+    def _step(self, i: int) -> None:
+        system = self.system
+        acts: dict[str, int] = {}
+        for t in system.transitions:
+            acts[t.name] = self._acts[(t.name, i)] = a = self._new()
+            self._add([-a, self.switch[t.name]])
+            self._add([-a, self.pred(t.transition.guard, i)])
+            for action in t.transition.actions:
+                if action.value is None:
+                    continue
+                domain = system.domains[action.target]
+                for v, lit in self.values(action.value, i).items():
+                    if domain.contains(v):
+                        self._add([-a, -lit, self.lit(action.target, v, i + 1)])
+                    else:
+                        self._add([-a, -lit])
+            self._add([-a, *(self._differs(x, i) for x in t.transition.writes)])
+        for name, domain in system.domains.items():
+            movers = [acts[w] for w in self.writers[name]]
+            for v in _frame_values(domain):
+                before, after = self.lit(name, v, i), self.lit(name, v, i + 1)
+                self._add([*movers, -before, after])
+                if isinstance(domain, BoolDomain):
+                    self._add([*movers, before, -after])
+        for name, switch in self._frozen.items():
+            self._freeze_step(name, switch, i)
+        urgent = self._urgent[i]
+        others = [
+            acts[t.name] for t in system.transitions if t.kind is not TransitionKind.AUTOMATIC
+        ]
+        for a in others:
+            self._add([-urgent, -a])
+        if not self.parallel:
+            self._exactly_one(list(acts.values()))
+            return
+        for w, r in self.exclusive_pairs:
+            self._add([-acts[w], -acts[r]])
+        for group in self.exclusive_groups:
+            self._at_most_one([acts[n] for n in group])
+        if self.triggers and others:
+            busy = self._new()
+            for a in others:
+                self._add([-a, busy])
+            if len(self.triggers) > 1:
+                # the next state has an automatic transition enabled: at most one step of this
+                # round may have caused it, and the linearization puts that one last
+                next_urgent = self._urgent[i + 1]
+                self._at_most_one([acts[n] for n in self.triggers], [-busy, -next_urgent])
+
+    def _differs(self, name: str, i: int) -> int:
+        domain = self.system.domains[name]
+        if isinstance(domain, BoolDomain):
+            return -self._iff(self.lit(name, True, i), self.lit(name, True, i + 1))
+        return self._or(
+            self._and([self.lit(name, v, i), -self.lit(name, v, i + 1)]) for v in domain.values()
+        )
+
+    def _freeze_step(self, name: str, switch: int, i: int) -> None:
+        domain = self.system.domains[name]
+        for v in _frame_values(domain):
+            before, after = self.lit(name, v, i), self.lit(name, v, i + 1)
+            self._add([-switch, -before, after])
+            if isinstance(domain, BoolDomain):
+                self._add([-switch, before, -after])
+
+    # selectors for one problem -----------------------------------------------------------
+
+    def frozen(self, name: str) -> int:
+        """Assume this literal to forbid every step to change the variable."""
+        switch = self._frozen.get(name)
+        if switch is None:
+            switch = self._frozen[name] = self._new()
+            for i in range(self.steps):
+                self._freeze_step(name, switch, i)
+        return switch
+
+    def goal(self, goal: Expr, k: int) -> int:
+        """Assume this literal for: the goal holds in state k and is stable there."""
+        key = (goal, k)
+        selector = self._goals.get(key)
+        if selector is not None:
+            return selector
+        self.ensure(k)
+        selector = self._goals[key] = self._new()
+        self._add([-selector, self.pred(goal, k)])
+        mentioned = variables_of(goal)
+        for u in self.system.transitions:
+            if u.kind not in (TransitionKind.AUTOMATIC, TransitionKind.EFFECT):
+                continue
+            if not (u.transition.writes & mentioned):
+                continue
+            for subst in self._outcomes(u):
+                self._add(
+                    [
+                        -selector,
+                        -self.switch[u.name],
+                        -self.pred(u.transition.guard, k),
+                        -self.in_domain(u, k),
+                        self.pred(goal, k, subst),
+                    ]
+                )
+        return selector
+
+    def _outcomes(self, t: CompiledTransition) -> list[dict[str, Expr]]:
+        """The state after t as substitutions, one per choice of its free actions."""
+        fixed = {a.target: a.value for a in t.transition.actions if a.value is not None}
+        free = [a.target for a in t.transition.actions if a.value is None]
+        choices = [self.system.domains[x].values() for x in free]
+        return [
+            {**fixed, **{x: Const(v) for x, v in zip(free, picked, strict=True)}}
+            for picked in itertools.product(*choices)
+        ]
+
+    def completion(self, name: str, k: int) -> int:
+        """Assume this literal for: transition `name` is taken in some step before state k."""
+        key = (name, k)
+        selector = self._completions.get(key)
+        if selector is None:
+            self.ensure(k)
+            selector = self._completions[key] = self._new()
+            self._add([-selector, *(self.act(name, i) for i in range(k))])
+        return selector
+
+    def initial(self, state: Mapping[str, Value]) -> list[int]:
+        self.ensure(0)
+        return [self.lit(name, value, 0) for name, value in state.items()]
+
+    def switches(self, disabled: frozenset[str]) -> list[int]:
+        return [-s if name in disabled else s for name, s in self.switch.items()]
+
+    # reading a model ---------------------------------------------------------------------
+
+    def decode_state(self, true: set[int], i: int) -> dict[str, Value]:
+        state: dict[str, Value] = {}
+        for name, domain in self.system.domains.items():
+            if isinstance(domain, BoolDomain):
+                state[name] = self._vars[(name, True, i)] in true
+            else:
+                state[name] = next(v for v in domain.values() if self._vars[(name, v, i)] in true)
+        return state
+
+    def decode_step(self, true: set[int], i: int) -> list[str]:
+        return [t.name for t in self.system.transitions if self._acts[(t.name, i)] in true]
+
+
+def _frame_values(domain: Domain) -> tuple[Value, ...]:
+    return (True,) if isinstance(domain, BoolDomain) else domain.values()

@@ -1,0 +1,268 @@
+"""The SAT planner: bounded model checking on python-sat, in fast and optimal mode.
+
+Fast mode searches horizons of parallel rounds as Rintanen, Heljanko and Niemelä (2006)
+recommend (their algorithm B): several horizons at once, each with a share of the effort
+that shrinks geometrically with its length, on one incremental solver whose learnt clauses
+all horizons share; the first plan found is linearized and stripped of unneeded steps.
+Optimal mode deepens one transition at a time and so proves the plan shortest.
+
+Every call has a time budget (a timer interrupts the solver; the answer is then `unknown`)
+and can be cancelled from another thread with `cancel()`.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+
+from seqplan.backends.sat.encoding import Unrolling
+from seqplan.backends.sat.linearize import drop_unneeded, linearize
+from seqplan.domains import Value
+from seqplan.expr import Binary, Const, Expr, Not, Var
+from seqplan.model import Model
+from seqplan.planning import (
+    Mode,
+    Plan,
+    PlanningProblem,
+    PlanResult,
+    PlanStats,
+    PlanStatus,
+    PlanStep,
+    dependencies,
+    replay,
+)
+from seqplan.system import CompiledTransition, System
+
+GAMMA = 0.8
+"""Rintanen's algorithm B: horizon n + 1 gets GAMMA times the effort of horizon n."""
+WINDOW = 8
+"""How many horizons are searched side by side."""
+FIRST_BUDGET = 200
+"""Conflicts given to the shortest open horizon in the first pass (doubled every pass)."""
+
+
+class SatPlanner:
+    """Plans for one model; the encodings are built on first use and kept for replans."""
+
+    name = "sat"
+
+    def __init__(self, model: Model, *, solver: str = "glucose4") -> None:
+        self.model = model
+        self.system = System(model)
+        self._solver = solver
+        self._unrollings: dict[Mode, Unrolling] = {}
+        self._cancelled = threading.Event()
+        self._active: Unrolling | None = None
+
+    def unrolling(self, mode: Mode) -> Unrolling:
+        found = self._unrollings.get(mode)
+        if found is None:
+            found = Unrolling(self.system, parallel=mode is Mode.FAST, solver=self._solver)
+            self._unrollings[mode] = found
+        return found
+
+    def cancel(self) -> None:
+        self._cancelled.set()
+        active = self._active
+        if active is not None:
+            active.solver.interrupt()
+
+    def plan(self, problem: PlanningProblem) -> PlanResult:
+        self._cancelled.clear()
+        started = time.monotonic()
+        deadline = started + problem.budget
+        impossible = self._precheck(problem)
+        if impossible:
+            return self._result(PlanStatus.NO_PLAN, problem, 0, started, True, reason=impossible)
+        empty = replay(self.system, problem, [])
+        if empty.ok:
+            return self._found(problem, [], 0, started, proven=True)
+        unrolling = self.unrolling(problem.mode)
+        self._active = unrolling
+        timer = threading.Timer(max(0.0, deadline - time.monotonic()), unrolling.solver.interrupt)
+        timer.start()
+        try:
+            if problem.mode is Mode.OPTIMAL:
+                return self._deepen(unrolling, problem, started, deadline)
+            return self._parallel(unrolling, problem, started, deadline)
+        finally:
+            timer.cancel()
+            self._active = None
+            unrolling.solver.clear_interrupt()
+
+    # searches ----------------------------------------------------------------------------
+
+    def _assumptions(self, unrolling: Unrolling, problem: PlanningProblem, k: int) -> list[int]:
+        unrolling.ensure(k)
+        return [
+            *unrolling.initial(problem.initial),
+            *unrolling.switches(problem.disabled),
+            *(unrolling.frozen(x) for x in sorted(problem.frozen)),
+            unrolling.goal(problem.goal, k),
+            *(unrolling.completion(t, k) for t in sorted(problem.completions)),
+        ]
+
+    def _solve(
+        self, unrolling: Unrolling, assumptions: list[int], conflicts: int | None
+    ) -> bool | None:
+        solver = unrolling.solver
+        if conflicts is None:
+            solver.conf_budget(-1)
+        else:
+            solver.conf_budget(conflicts)
+        answer = solver.solve_limited(assumptions=assumptions, expect_interrupt=True)
+        if answer is None:
+            solver.clear_interrupt()
+        return None if answer is None else bool(answer)
+
+    def _stopped(self, deadline: float) -> bool:
+        return self._cancelled.is_set() or time.monotonic() >= deadline
+
+    def _deepen(
+        self, unrolling: Unrolling, problem: PlanningProblem, started: float, deadline: float
+    ) -> PlanResult:
+        for k in range(1, problem.max_steps + 1):
+            answer = self._solve(unrolling, self._assumptions(unrolling, problem, k), None)
+            if answer is None:  # interrupted: the budget ran out or the call was cancelled
+                return self._unknown(problem, k, started)
+            if answer:
+                true = set(unrolling.solver.get_model())
+                steps = []
+                for i in range(k):
+                    (name,) = unrolling.decode_step(true, i)
+                    steps.append(PlanStep(name, unrolling.decode_state(true, i + 1)))
+                return self._found(problem, steps, k, started, proven=True)
+        return self._no_plan(problem, problem.max_steps, started)
+
+    def _parallel(
+        self, unrolling: Unrolling, problem: PlanningProblem, started: float, deadline: float
+    ) -> PlanResult:
+        lowest = 1  # every shorter horizon is refuted
+        effort = float(FIRST_BUDGET)
+        while lowest <= problem.max_steps:
+            horizons = range(lowest, min(problem.max_steps, lowest + WINDOW - 1) + 1)
+            for n in horizons:
+                if n < lowest:
+                    continue
+                share = max(1, int(effort * GAMMA ** (n - lowest)))
+                answer = self._solve(unrolling, self._assumptions(unrolling, problem, n), share)
+                if self._stopped(deadline):
+                    return self._unknown(problem, n, started)
+                if answer is True:
+                    return self._found_rounds(unrolling, problem, n, started)
+                if answer is False:
+                    lowest = n + 1  # monotone: rounds may be empty, so all shorter fail too
+            effort *= 2
+        return self._no_plan(problem, problem.max_steps, started)
+
+    def _found_rounds(
+        self, unrolling: Unrolling, problem: PlanningProblem, n: int, started: float
+    ) -> PlanResult:
+        true = set(unrolling.solver.get_model())
+        rounds = [
+            (unrolling.decode_step(true, i), unrolling.decode_state(true, i + 1)) for i in range(n)
+        ]
+        steps = linearize(self.system, problem.initial, rounds)
+        steps = drop_unneeded(self.system, problem, steps)
+        return self._found(problem, steps, n, started, proven=False)
+
+    # results -----------------------------------------------------------------------------
+
+    def _found(
+        self,
+        problem: PlanningProblem,
+        steps: list[PlanStep],
+        horizon: int,
+        started: float,
+        *,
+        proven: bool,
+    ) -> PlanResult:
+        verdict = replay(self.system, problem, steps)
+        if not verdict.ok:  # the encoding disagrees with the semantics: a bug, never an answer
+            raise AssertionError(
+                f"plan does not replay at step {verdict.failed_step}: {verdict.reason}"
+            )
+        plan = Plan(
+            problem.initial, tuple(steps), dependencies(self.system, [s.transition for s in steps])
+        )
+        stats = self._stats(problem, horizon, started, proven)
+        return PlanResult(PlanStatus.FOUND, stats, plan)
+
+    def _stats(
+        self, problem: PlanningProblem, horizon: int, started: float, proven: bool
+    ) -> PlanStats:
+        return PlanStats(problem.mode, horizon, time.monotonic() - started, proven, self.name)
+
+    def _result(
+        self,
+        status: PlanStatus,
+        problem: PlanningProblem,
+        horizon: int,
+        started: float,
+        proven: bool,
+        reason: str,
+    ) -> PlanResult:
+        return PlanResult(status, self._stats(problem, horizon, started, proven), None, reason)
+
+    def _no_plan(self, problem: PlanningProblem, horizon: int, started: float) -> PlanResult:
+        unit = "transitions" if problem.mode is Mode.OPTIMAL else "rounds"
+        return self._result(
+            PlanStatus.NO_PLAN, problem, horizon, started, True, f"no plan within {horizon} {unit}"
+        )
+
+    def _unknown(self, problem: PlanningProblem, horizon: int, started: float) -> PlanResult:
+        why = (
+            "cancelled"
+            if self._cancelled.is_set()
+            else f"no answer within the budget of {problem.budget:g} s"
+        )
+        return self._result(PlanStatus.UNKNOWN, problem, horizon, started, False, why)
+
+    # the cheap pre-check -----------------------------------------------------------------
+
+    def _precheck(self, problem: PlanningProblem) -> str:
+        """Why no plan can exist, found without search; empty when there may be one."""
+        if not self.system.specs_hold(problem.initial):
+            names = ", ".join(s.name for s in self.system.violated_specs(problem.initial))
+            return f"the start state violates {names}"
+        for name in sorted(problem.completions):
+            if name not in self.system.by_name or name in problem.disabled:
+                return f"{name} must fire but is switched off"
+        for variable, value, text in _goal_literals(problem.goal):
+            if problem.initial.get(variable) == value:
+                continue
+            if variable in problem.frozen:
+                return f"the goal needs {text}, but {variable} may not change"
+            if not any(
+                self._can_write(t, variable, value)
+                for t in self.system.transitions
+                if t.name not in problem.disabled
+            ):
+                return f"no transition can make {text}"
+        return ""
+
+    @staticmethod
+    def _can_write(t: CompiledTransition, variable: str, value: Value) -> bool:
+        """Some action of t may set the variable to the value."""
+        for action in t.transition.actions:
+            if action.target != variable:
+                continue
+            if isinstance(action.value, Const) and action.value.value != value:
+                continue
+            return True
+        return False
+
+
+def _goal_literals(goal: Expr) -> list[tuple[str, Value, str]]:
+    """The conjuncts of a goal that fix one variable to one value: (variable, value, text)."""
+    if isinstance(goal, Binary) and goal.op == "&&":
+        return _goal_literals(goal.left) + _goal_literals(goal.right)
+    if isinstance(goal, Var):
+        return [(goal.name, True, goal.name)]
+    if isinstance(goal, Not) and isinstance(goal.operand, Var):
+        return [(goal.operand.name, False, f"!{goal.operand.name}")]
+    if isinstance(goal, Binary) and goal.op == "==":
+        for var, const in ((goal.left, goal.right), (goal.right, goal.left)):
+            if isinstance(var, Var) and isinstance(const, Const):
+                return [(var.name, const.value, f"{var.name} == {const.value}")]
+    return []

@@ -1,0 +1,38 @@
+"""`seqplan plan`: a plan as a step table, or why there is none."""
+
+from __future__ import annotations
+
+from rich.console import Console
+
+from seqplan.planning import Mode, PlanResult, PlanStatus
+from seqplan.tui.show import console
+from seqplan.tui.tables import step_table
+
+
+def describe_search(result: PlanResult) -> str:
+    stats = result.stats
+    millis = stats.seconds * 1000
+    if stats.mode is Mode.OPTIMAL:
+        how = "optimal mode, proven shortest" if stats.proven_shortest else "optimal mode"
+    else:
+        how = f"fast mode, {stats.horizon} rounds, not proven shortest"
+        if stats.proven_shortest:
+            how = "fast mode, nothing to do"
+    return f"{how}, {millis:.1f} ms, {stats.backend}"
+
+
+def render_plan(result: PlanResult, goal_text: str, out: Console | None = None) -> None:
+    out = out or console()
+    if result.status is PlanStatus.FOUND:
+        assert result.plan is not None
+        count = len(result.plan.steps)
+        noun = "step" if count == 1 else "steps"
+        out.print(f"Plan to {goal_text}: {count} {noun} ({describe_search(result)})")
+        out.print(step_table(result.plan))
+    elif result.status is PlanStatus.NO_PLAN:
+        out.print(f"No plan to {goal_text}: {result.reason} ({describe_search(result)})")
+    else:
+        out.print(
+            f"Unknown: {result.reason} ({describe_search(result)}); "
+            "a larger --budget or --max-steps may find one"
+        )
