@@ -71,5 +71,8 @@ verify:
   delivers:   {ctl: "AG (product == s1 -> EF product == bin)"}   # always still possible
   settles:    {ltl: "G (conveyor.s2 -> !conveyor.between)"}
   never_both: {invar: "!(robot.holding && conveyor.s2)"}
+  not_home_loaded:                                    # false: nothing forbids it, check shows how
+    invar: "!(robot.holding && robot.act == home)"
+    doc: "the robot never carries a product to its home position"
 fairness:                      # optional: assumptions for liveness (NuSMV JUSTICE)
   - "!conveyor.motor || conveyor.s2"

@@ -115,3 +115,108 @@ def test_python_dash_m_and_version() -> None:
     assert module.returncode == 0 and json.loads(module.stdout)["model"] == "conveyor"
     version = run("--version")
     assert version.returncode == 0 and version.stdout.startswith("seqplan, version 0.1.0")
+
+
+def test_plan_the_thesis_conveyor() -> None:
+    result = run("plan", "examples/conveyor.yaml", "--goal", "conveyor.s2")
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.splitlines()
+    assert lines[0].startswith(
+        "Plan to conveyor.s2: 3 steps (fast mode, 3 rounds, not proven shortest"
+    )
+    header = lines[1].split()
+    assert "conveyor.motor" in header and header[-1] == "transition"
+    rows = [line.split("│") for line in lines[3:]]
+    assert [r[-1].strip() for r in rows] == [
+        "conveyor.start",
+        "conveyor.depart",
+        "conveyor.arrive",
+        "-",
+    ]
+    data = json.loads(
+        run("plan", "examples/conveyor.yaml", "--goal", "conveyor.s2", "--json").stdout
+    )
+    assert data["status"] == "found"
+    assert data["plan"]["transitions"] == ["conveyor.start", "conveyor.depart", "conveyor.arrive"]
+    assert data["plan"]["steps"][2]["depends_on"] == [0, 1]
+
+
+def test_plan_cancel_from_between_stops_the_motor() -> None:
+    args = [
+        "--from",
+        "conveyor.motor=true",
+        "--from",
+        "conveyor.s1=false",
+        "--from",
+        "conveyor.between=true",
+    ]
+    for extra in ([], ["--optimal"]):
+        result = run(
+            "plan", "examples/conveyor.yaml", "--goal", "!conveyor.s2", *args, *extra, "--json"
+        )
+        assert result.returncode == 0
+        data = json.loads(result.stdout)
+        assert data["plan"]["transitions"] == ["conveyor.stop"]
+        assert data["stats"]["proven_shortest"] is bool(extra)
+
+
+def test_plan_without_a_plan_exits_1_and_says_why() -> None:
+    result = run("plan", "examples/conveyor.yaml", "--goal", "conveyor.s2 && conveyor.s1")
+    assert result.returncode == 1
+    assert result.stdout.startswith(
+        "No plan to conveyor.s2 && conveyor.s1: no plan within 30 rounds"
+    )
+    data = json.loads(
+        run("plan", "examples/conveyor.yaml", "--goal", "product == robot", "--json").stdout
+    )
+    assert data == {**data, "status": "no_plan", "plan": None}
+    assert data["reason"] == "no transition can make product == robot"
+
+
+def test_plan_bad_goal_and_start_values_exit_2() -> None:
+    result = run(
+        "plan", "examples/conveyor.yaml", "--goal", "conveyor.s3", "--from", "conveyor.s1=maybe"
+    )
+    assert result.returncode == 2
+    assert "--goal: unknown variable 'conveyor.s3' in the expression" in result.stderr
+    assert "--from: 'maybe' is not in the domain bool of conveyor.s1" in result.stderr
+    assert result.stderr.rstrip().endswith("2 errors")
+
+
+def test_check_invariants_with_a_readable_counterexample() -> None:
+    result = run("check", "examples/conveyor_robot.yaml")
+    assert result.returncode == 1  # not_home_loaded is violated
+    out = result.stdout
+    verdicts = {
+        line.split("│")[0].strip(): line.split("│")[2].strip()
+        for line in out.splitlines()
+        if "│" in line and "invar" in line
+    }
+    assert verdicts == {"never_both": "holds", "not_home_loaded": "violated"}
+    assert (
+        "not_home_loaded is violated: !(robot.holding && robot.act == home) fails in the last state"
+        in out
+    )
+    assert "skipped" in out  # CTL and LTL wait for the NuSMV backend
+    data = json.loads(
+        run(
+            "check", "examples/conveyor_robot.yaml", "--property", "not_home_loaded", "--json"
+        ).stdout
+    )
+    (only,) = data
+    assert only["verdict"] == "violated"
+    trace = only["trace"]
+    assert len(trace["transitions"]) == 12 and trace["transitions"][-1] == "robot.reach"
+    last = trace["steps"][-1]["state"]
+    assert last["robot.holding"] is True and last["robot.act"] == "home"
+    holds = run("check", "examples/conveyor_robot.yaml", "--property", "never_both")
+    assert holds.returncode == 0
+
+
+def test_check_unknown_or_unsupported_property_exits_2() -> None:
+    result = run(
+        "check", "examples/conveyor_robot.yaml", "--property", "motor_safe", "--property", "nope"
+    )
+    assert result.returncode == 2
+    assert "property 'motor_safe' is CTL" in result.stderr
+    assert "unknown property 'nope'" in result.stderr

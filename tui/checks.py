@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 from rich.console import Console
 from rich.table import Table
 
-from seqplan.backends.protocol import Verdict
+from seqplan.backends.explicit import ExplicitChecker
+from seqplan.backends.protocol import CheckResult, Verdict
 from seqplan.backends.sat.invariants import SatChecker
 from seqplan.errors import ModelError, ModelErrors
 from seqplan.model import Model, Property, PropertyKind
@@ -75,16 +76,31 @@ def check_properties(
         result = checker.check_invariant(
             prop.predicate, from_any=prop.from_any, max_depth=depth, budget=budget
         )
-        if result.verdict is Verdict.HOLDS:
-            detail = f"proven by {result.method} at depth {result.bound}"
-        elif result.verdict is Verdict.VIOLATED:
-            detail = f"counterexample of {result.bound} steps"
-        else:
-            detail = f"no counterexample up to depth {result.bound}, no proof"
+        backend = "sat"
+        if result.verdict is Verdict.UNKNOWN:
+            # not inductive: where the reachable states are few, visiting them all decides
+            explicit = ExplicitChecker(model).check_invariant(
+                prop.predicate, from_any=prop.from_any, budget=budget
+            )
+            if explicit.verdict is not Verdict.UNKNOWN:
+                explicit = replace(explicit, seconds=explicit.seconds + result.seconds)
+                result, backend = explicit, "explicit"
         outcomes.append(
-            Outcome(prop, result.verdict.value, result.seconds, "sat", detail, result.trace)
+            Outcome(
+                prop, result.verdict.value, result.seconds, backend, _detail(result), result.trace
+            )
         )
     return outcomes
+
+
+def _detail(result: CheckResult) -> str:
+    if result.verdict is Verdict.VIOLATED:
+        return f"counterexample of {result.bound} steps"
+    if result.verdict is Verdict.UNKNOWN:
+        return f"no counterexample up to depth {result.bound}, no proof"
+    if result.method == "explicit":
+        return f"proven by visiting all {result.bound} reachable states"
+    return f"proven by k-induction at depth {result.bound}"
 
 
 def render_checks(outcomes: Sequence[Outcome], out: Console | None = None) -> None:

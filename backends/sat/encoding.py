@@ -177,7 +177,7 @@ class Unrolling:
         if isinstance(expr, Const):
             return self.true if expr.value else -self.true
         if isinstance(expr, Var):
-            return self.values(expr, i, subst)[True]
+            return self.values(expr, i, subst).get(True, -self.true)
         if isinstance(expr, Not):
             return -self.pred(expr.operand, i, subst)
         assert isinstance(expr, Binary)

@@ -1,0 +1,109 @@
+"""Invariant checking: BMC counterexamples, k-induction proofs, explicit search, and agreement."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from seqplan import ModelBuilder, load_model
+from seqplan.backends.explicit import ExplicitChecker
+from seqplan.backends.protocol import Verdict
+from seqplan.backends.sat.invariants import SatChecker
+from seqplan.model import TransitionKind
+from seqplan.query import resolve_predicate
+from seqplan.system import System, compile_expr
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def counter(top: int):  # type: ignore[no-untyped-def]
+    b = ModelBuilder("counter")
+    r = b.resource("r")
+    r.goal("n", f"0..{top}", 0)
+    r.goal("lock", bool, False)
+    r.controlled("up", "!lock / n := n + 1")
+    r.controlled("close", "n >= 2 / lock := true")
+    r.automatic("reset", "lock && n > 0 / n := 0")
+    return b.build()
+
+
+def assert_trace_is_a_run(model, trace, invariant) -> None:  # type: ignore[no-untyped-def]
+    """Every step is a successor under urgency and the specifications; the end violates."""
+    system = System(model)
+    state = trace.initial
+    for step in trace.steps:
+        t = system.by_name[step.transition]
+        if system.enabled_automatic(state):
+            assert t.kind is TransitionKind.AUTOMATIC
+        assert dict(step.state) in list(system.successors(t, state))
+        assert system.specs_hold(step.state)
+        state = step.state
+    assert not compile_expr(invariant)(state)
+
+
+def test_bmc_finds_the_shortest_counterexample() -> None:
+    model = counter(5)
+    invariant = resolve_predicate(model, "r.n < 4")
+    sat = SatChecker(model).check_invariant(invariant, max_depth=10)
+    assert sat.verdict is Verdict.VIOLATED and sat.method == "bmc"
+    assert sat.trace is not None
+    assert [s.transition for s in sat.trace.steps] == ["r.up"] * 4
+    assert_trace_is_a_run(model, sat.trace, invariant)
+    explicit = ExplicitChecker(model).check_invariant(invariant)
+    assert explicit.verdict is Verdict.VIOLATED and explicit.trace is not None
+    assert len(explicit.trace.steps) == len(sat.trace.steps)
+
+
+def test_urgency_is_part_of_the_checked_model() -> None:
+    b = ModelBuilder("urgent")
+    r = b.resource("r")
+    r.goal("a", bool, False)
+    r.goal("b", bool, False)
+    r.controlled("set_a", "!a && !b / a := true")
+    r.controlled("set_b", "!b / b := true")
+    r.automatic("clear", "a / a := false")
+    model = b.build()
+    # set_a then set_b would reach a && b, but clear fires first, before any controlled step
+    invariant = resolve_predicate(model, "!(r.a && r.b)")
+    sat = SatChecker(model).check_invariant(invariant, max_depth=5)
+    assert sat.verdict is Verdict.HOLDS and sat.method == "k-induction"
+    assert ExplicitChecker(model).check_invariant(invariant).verdict is Verdict.HOLDS
+    # and a state that only lasts until the automatic transition fires is still reached
+    passing = resolve_predicate(model, "!r.a")
+    result = SatChecker(model).check_invariant(passing, max_depth=5)
+    assert result.verdict is Verdict.VIOLATED and result.trace is not None
+    assert [s.transition for s in result.trace.steps] == ["r.set_a"]
+
+
+def test_k_induction_proves_an_inductive_invariant() -> None:
+    model = counter(5)
+    invariant = resolve_predicate(model, "r.lock -> r.n <= 5")
+    result = SatChecker(model).check_invariant(invariant, max_depth=10)
+    assert result.verdict is Verdict.HOLDS and result.method == "k-induction"
+
+
+def test_a_non_inductive_invariant_is_unknown_for_sat_and_decided_explicitly() -> None:
+    model = load_model(ROOT / "examples" / "conveyor_robot.yaml")
+    never_both = next(p for p in model.properties if p.name == "never_both")
+    assert never_both.predicate is not None
+    sat = SatChecker(model).check_invariant(never_both.predicate, max_depth=6)
+    assert sat.verdict is Verdict.UNKNOWN and sat.bound == 6
+    explicit = ExplicitChecker(model).check_invariant(never_both.predicate)
+    assert explicit.verdict is Verdict.HOLDS and explicit.bound == 1868
+
+
+def test_from_any_checks_every_state_that_satisfies_the_specifications() -> None:
+    model = counter(3)
+    invariant = resolve_predicate(model, "r.n < 3")
+    result = SatChecker(model).check_invariant(invariant, from_any=True, max_depth=3)
+    assert result.verdict is Verdict.VIOLATED and result.trace is not None
+    assert result.trace.steps == ()  # a start state where it fails already
+    explicit = ExplicitChecker(model).check_invariant(invariant, from_any=True)
+    assert explicit.verdict is Verdict.VIOLATED and explicit.trace is not None
+    assert explicit.trace.steps == ()
+
+
+def test_explicit_search_gives_up_honestly_on_large_models() -> None:
+    model = counter(5)
+    invariant = resolve_predicate(model, "r.n <= 5")
+    result = ExplicitChecker(model, max_states=3).check_invariant(invariant)
+    assert result.verdict is Verdict.UNKNOWN
