@@ -58,6 +58,14 @@ def compile_expr(expr: Expr) -> Evaluator:
     return lambda state: op(left(state), right(state))
 
 
+def compile_transition(transition: Transition) -> CompiledTransition:
+    fixed = tuple(
+        (a.target, compile_expr(a.value)) for a in transition.actions if a.value is not None
+    )
+    free = tuple(a.target for a in transition.actions if a.value is None)
+    return CompiledTransition(transition, compile_expr(transition.guard), fixed, free)
+
+
 def reads_of(transition: Transition) -> frozenset[str]:
     """Variables a transition's enabledness depends on: its guard, right-hand sides, targets."""
     found = set(variables_of(transition.guard))
@@ -101,18 +109,21 @@ class System:
             if (maintenance or t.kind is not TransitionKind.MAINTENANCE)
             and not (t.kind is TransitionKind.EFFECT and t.timeout is None)
         ]
-        self.transitions = tuple(self._compile(t) for t in chosen)
+        self.transitions = tuple(compile_transition(t) for t in chosen)
         self.by_name = {t.name: t for t in self.transitions}
         self.automatic = tuple(t for t in self.transitions if t.kind is TransitionKind.AUTOMATIC)
         self.specs: tuple[Spec, ...] = model.all_specs
         self._spec_checks = tuple((s, compile_expr(s.predicate)) for s in self.specs)
 
-    def _compile(self, transition: Transition) -> CompiledTransition:
-        fixed = tuple(
-            (a.target, compile_expr(a.value)) for a in transition.actions if a.value is not None
+    @cached_property
+    def watched_effects(self) -> tuple[CompiledTransition, ...]:
+        """Every effect of the model in model order, the untimed ones (spontaneous world
+        events, left out of planning) included: the runner must recognise them all."""
+        return tuple(
+            self.by_name.get(t.name) or compile_transition(t)
+            for t in self.model.all_transitions
+            if t.kind is TransitionKind.EFFECT
         )
-        free = tuple(a.target for a in transition.actions if a.value is None)
-        return CompiledTransition(transition, compile_expr(transition.guard), fixed, free)
 
     @cached_property
     def variables(self) -> tuple[str, ...]:
