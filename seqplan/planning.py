@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from enum import Enum
 
 from seqplan.domains import Value
-from seqplan.expr import TRUE, Expr, variables_of
+from seqplan.expr import TRUE, Expr
 from seqplan.model import TransitionKind
 from seqplan.system import State, System, compile_expr, reads_of
 
@@ -107,15 +107,20 @@ class Replay:
     reason: str = ""
 
 
-def replay(system: System, problem: PlanningProblem, steps: Sequence[PlanStep]) -> Replay:
-    """Judge a plan under the runner's one-transition-at-a-time semantics."""
+def replay(
+    system: System, problem: PlanningProblem, steps: Sequence[PlanStep], *, trusted: int = 0
+) -> Replay:
+    """Judge a plan under the runner's one-transition-at-a-time semantics.
+
+    The first `trusted` steps are taken as already judged (a plan shortened after them).
+    """
     state: State = problem.initial
-    if not system.specs_hold(state):
+    if not trusted and not system.specs_hold(state):
         names = ", ".join(s.name for s in system.violated_specs(state))
         return Replay(False, None, f"the initial state violates {names}")
     fired: set[str] = set()
     for index, step in enumerate(steps):
-        failure = _step_failure(system, problem, state, step)
+        failure = "" if index < trusted else _step_failure(system, problem, state, step)
         if failure:
             return Replay(False, index, failure)
         fired.add(step.transition)
@@ -149,9 +154,10 @@ def _step_failure(system: System, problem: PlanningProblem, state: State, step: 
     changed = [name for name in problem.frozen if after[name] != state[name]]
     if changed:
         return f"{transition.name} changes the frozen variable {changed[0]}"
-    violated = system.violated_specs(after)
-    if violated:
-        return f"{transition.name} leads into a state that violates {violated[0].name}"
+    # the state before satisfied every specification: only those the step touches can break
+    for spec, check in system.specs_touching(transition.transition.writes):
+        if not check(after):
+            return f"{transition.name} leads into a state that violates {spec.name}"
     return ""
 
 
@@ -159,7 +165,7 @@ def dependencies(system: System, transitions: Sequence[str]) -> tuple[frozenset[
     """The partial order of SEMANTICS §9: step j waits for an earlier step i when i writes
     what j reads or writes, or reads what j writes; reads include the variables of every
     specification the step's writes touch."""
-    spec_vars = [variables_of(s.predicate) for s in system.specs]
+    spec_vars = system.spec_variables
     reads: list[frozenset[str]] = []
     writes: list[frozenset[str]] = []
     for name in transitions:

@@ -114,6 +114,7 @@ class System:
         self.automatic = tuple(t for t in self.transitions if t.kind is TransitionKind.AUTOMATIC)
         self.specs: tuple[Spec, ...] = model.all_specs
         self._spec_checks = tuple((s, compile_expr(s.predicate)) for s in self.specs)
+        self._touching: dict[frozenset[str], tuple[tuple[Spec, Evaluator], ...]] = {}
 
     @cached_property
     def watched_effects(self) -> tuple[CompiledTransition, ...]:
@@ -124,6 +125,11 @@ class System:
             for t in self.model.all_transitions
             if t.kind is TransitionKind.EFFECT
         )
+
+    @cached_property
+    def spec_variables(self) -> tuple[frozenset[str], ...]:
+        """The variables of each specification, in the order of `specs`."""
+        return tuple(variables_of(s.predicate) for s in self.specs)
 
     @cached_property
     def variables(self) -> tuple[str, ...]:
@@ -163,6 +169,18 @@ class System:
     ) -> list[CompiledTransition]:
         off = set(disabled)
         return [t for t in self.automatic if t.name not in off and self.enabled(t, state)]
+
+    def specs_touching(self, written: frozenset[str]) -> tuple[tuple[Spec, Evaluator], ...]:
+        """The specifications whose truth a step writing these variables may change."""
+        found = self._touching.get(written)
+        if found is None:
+            found = tuple(
+                (spec, check)
+                for spec, check in self._spec_checks
+                if variables_of(spec.predicate) & written
+            )
+            self._touching[written] = found
+        return found
 
     def violated_specs(self, state: State) -> list[Spec]:
         return [spec for spec, check in self._spec_checks if not check(state)]

@@ -72,9 +72,7 @@ def test_a_switched_off_effect_leaves_no_plan(conveyor) -> None:  # type: ignore
 def test_the_precheck_answers_without_search(conveyor) -> None:  # type: ignore[no-untyped-def]
     model, planner = conveyor
     goal = resolve_predicate(model, "conveyor.s2")
-    problem = PlanningProblem(
-        model.initial_state(), goal, disabled=frozenset({"conveyor.arrive"})
-    )
+    problem = PlanningProblem(model.initial_state(), goal, disabled=frozenset({"conveyor.arrive"}))
     result = planner.plan(problem)
     assert result.status is PlanStatus.NO_PLAN
     assert result.reason == "no transition can make conveyor.s2"

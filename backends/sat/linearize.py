@@ -57,28 +57,45 @@ def apply(
 def drop_unneeded(
     system: System, problem: PlanningProblem, steps: list[PlanStep]
 ) -> list[PlanStep]:
-    """Remove steps one at a time while the plan still replays (first to last, repeatedly)."""
+    """Remove a step, or a step and the next one that depends on it (a move and its arrival),
+    while the plan still replays; from the first step to the last, repeatedly."""
     current = steps
     index = 0
     while index < len(current):
-        candidate = _without(system, problem.initial, current, index)
-        if candidate is not None and replay(system, problem, candidate).ok:
-            current = candidate
+        for removed in _removals(system, current, index):
+            candidate = _without(system, problem.initial, current, removed)
+            if candidate is not None and replay(system, problem, candidate, trusted=index).ok:
+                current = candidate
+                break
         else:
             index += 1
     return current
 
 
+def _removals(system: System, steps: list[PlanStep], index: int) -> list[tuple[int, ...]]:
+    t = system.by_name[steps[index].transition].transition
+    touched = reads_of(t) | t.writes
+    for later in range(index + 1, len(steps)):
+        u = system.by_name[steps[later].transition].transition
+        if u.writes & touched or t.writes & reads_of(u):
+            return [(index,), (index, later)]
+    return [(index,)]
+
+
 def _without(
-    system: System, initial: Mapping[str, Value], steps: list[PlanStep], index: int
+    system: System, initial: Mapping[str, Value], steps: list[PlanStep], removed: tuple[int, ...]
 ) -> list[PlanStep] | None:
-    """The plan without step `index`, later states recomputed (free choices kept)."""
-    state = dict(steps[index - 1].state) if index else dict(initial)
+    """The plan without the steps `removed`, later states recomputed (free choices kept)."""
+    first = removed[0]
+    state = dict(steps[first - 1].state) if first else dict(initial)
     rest = []
-    for step in steps[index + 1 :]:
+    for index in range(first + 1, len(steps)):
+        if index in removed:
+            continue
+        step = steps[index]
         t = system.by_name[step.transition]
         if not t.guard(state):
             return None
         state = apply(system, t, state, step.state)
         rest.append(PlanStep(step.transition, state))
-    return [*steps[:index], *rest]
+    return [*steps[:first], *rest]

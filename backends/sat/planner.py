@@ -33,11 +33,11 @@ from seqplan.planning import (
 )
 from seqplan.system import CompiledTransition, System
 
-GAMMA = 0.8
+GAMMA = 0.9
 """Rintanen's algorithm B: horizon n + 1 gets GAMMA times the effort of horizon n."""
-WINDOW = 8
+WINDOW = 16
 """How many horizons are searched side by side."""
-FIRST_BUDGET = 200
+FIRST_BUDGET = 25
 """Conflicts given to the shortest open horizon in the first pass (doubled every pass)."""
 
 
