@@ -4,19 +4,33 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 seqplan=.venv/bin/seqplan
 
-step() { printf '\n\033[1m== %s\033[0m\n$ %s\n' "$1" "${*:2}"; "${@:2}"; }
+title() { printf '\n\033[1m== %s\033[0m\n' "$1"; }
+step() { title "$1"; printf '$ %s\n' "${*:2}"; "${@:2}"; }
+# a command whose "no" (exit code 1) or "bad input" (2) is part of the tour
+expect() {
+    local code=$1
+    shift
+    title "$1"
+    printf '$ %s\n' "${*:2}"
+    local status=0
+    "${@:2}" || status=$?
+    echo "(exit code $status)"
+    [ "$status" -eq "$code" ]
+}
 
 step "The conveyor of the thesis (SEMANTICS §12)" $seqplan show examples/conveyor.yaml
+step "Plan it: the product to the second sensor" \
+    $seqplan plan examples/conveyor.yaml --goal conveyor.s2
+step "Cancel with the product between the sensors: the motor must stop, or it arrives anyway" \
+    $seqplan plan examples/conveyor.yaml --goal '!conveyor.s2' \
+    --from conveyor.motor=true --from conveyor.s1=false --from conveyor.between=true
 step "The conveyor with a robot and a camera" $seqplan show examples/conveyor_robot.yaml
+step "Deliver the product to the bin, the shortest way (proven)" \
+    $seqplan plan examples/conveyor_robot.yaml --goal 'product == bin' --optimal
+expect 1 "Check the invariants: one holds, one is violated, with the run that breaks it" \
+    $seqplan check examples/conveyor_robot.yaml
 step "The same conveyor built in Python equals the YAML one" \
     .venv/bin/python -c 'import runpy; from seqplan import load_model
 built = runpy.run_path("examples/conveyor.py")["build"]()
 print("equal:", built == load_model("examples/conveyor.yaml"))'
-step "Scripts read models as JSON (first lines)" \
-    bash -c "$seqplan show --json examples/conveyor.yaml | head -12"
-printf '\n\033[1m== Mistakes are reported all at once, located, with exit code 2\033[0m\n'
-printf '$ %s show examples/errors/typos.yaml\n' "$seqplan"
-status=0
-$seqplan show examples/errors/typos.yaml || status=$?
-echo "(exit code $status)"
-[ "$status" -eq 2 ]
+expect 2 "Mistakes are reported all at once, located" $seqplan show examples/errors/typos.yaml

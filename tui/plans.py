@@ -15,7 +15,8 @@ def describe_search(result: PlanResult) -> str:
     if stats.mode is Mode.OPTIMAL:
         how = "optimal mode, proven shortest" if stats.proven_shortest else "optimal mode"
     else:
-        how = f"fast mode, {stats.horizon} rounds, not proven shortest"
+        rounds = "round" if stats.horizon == 1 else "rounds"
+        how = f"fast mode, {stats.horizon} {rounds}, not proven shortest"
         if stats.proven_shortest:
             how = "fast mode, nothing to do"
     return f"{how}, {millis:.1f} ms, {stats.backend}"

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import itertools
 import operator
+import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
 
 from pysat.card import CardEnc, EncType
@@ -23,6 +24,9 @@ from seqplan.domains import BoolDomain, Domain, Value
 from seqplan.expr import ARITH_OPS, Binary, Const, Expr, Not, Var, variables_of
 from seqplan.model import TransitionKind
 from seqplan.system import CompiledTransition, System, reads_of
+
+SLICE = 20_000
+"""Conflicts per slice of a long solve."""
 
 Subst = Mapping[str, Expr]
 """Variables replaced by expressions over the same layer: the state after a transition."""
@@ -413,6 +417,33 @@ class Unrolling:
 
     def switches(self, disabled: frozenset[str]) -> list[int]:
         return [-s if name in disabled else s for name, s in self.switch.items()]
+
+    # solving ------------------------------------------------------------------------------
+
+    def solve(self, assumptions: list[int], conflicts: int) -> bool | None:
+        """One bounded call: True, False, or None when the conflicts ran out or it was
+        interrupted (`solver.interrupt()` from another thread)."""
+        self.solver.conf_budget(conflicts)
+        answer = self.solver.solve_limited(assumptions=assumptions, expect_interrupt=True)
+        if answer is None:
+            self.solver.clear_interrupt()
+            return None
+        return bool(answer)
+
+    def solve_until(
+        self, assumptions: list[int], deadline: float, stopped: Callable[[], bool] = lambda: False
+    ) -> bool | None:
+        """Solve in slices, looking at the clock between them (None: out of time or stopped).
+
+        A timer's interrupt stops a long slice early; the slices make sure the call ends even
+        when an interrupt is lost because it came before the search had started.
+        """
+        while True:
+            answer = self.solve(assumptions, SLICE)
+            if answer is not None:
+                return answer
+            if stopped() or time.monotonic() >= deadline:
+                return None
 
     # reading a model ---------------------------------------------------------------------
 

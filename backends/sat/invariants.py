@@ -38,7 +38,9 @@ class SatChecker:
         self, invariant: Expr, *, from_any: bool = False, max_depth: int = 30, budget: float = 10.0
     ) -> CheckResult:
         started = time.monotonic()
+        deadline = started + budget
         u = self.unrolling
+        u.solver.clear_interrupt()
         timer = threading.Timer(budget, u.solver.interrupt)
         timer.start()
         u.ensure(0)
@@ -48,9 +50,7 @@ class SatChecker:
             for k in range(max_depth + 1):
                 u.ensure(k)
                 bad = -u.pred(invariant, k)
-                answer = u.solver.solve_limited(
-                    assumptions=[*start, *switches, bad], expect_interrupt=True
-                )
+                answer = u.solve_until([*start, *switches, bad], deadline)
                 if answer is None:
                     return CheckResult(
                         Verdict.UNKNOWN, time.monotonic() - started, k - 1, None, "bmc"
@@ -62,7 +62,7 @@ class SatChecker:
                     )
                 step = [*switches, bad, *self._loop_free(k)]
                 step += [u.pred(invariant, i) for i in range(k)]
-                answer = u.solver.solve_limited(assumptions=step, expect_interrupt=True)
+                answer = u.solve_until(step, deadline)
                 if answer is None:
                     return CheckResult(Verdict.UNKNOWN, time.monotonic() - started, k, None, "bmc")
                 if answer is False:

@@ -60,15 +60,18 @@ def drop_unneeded(
     """Remove a step, or a step and the next one that depends on it (a move and its arrival),
     while the plan still replays; from the first step to the last, repeatedly."""
     current = steps
-    index = 0
-    while index < len(current):
-        for removed in _removals(system, current, index):
-            candidate = _without(system, problem.initial, current, removed)
-            if candidate is not None and replay(system, problem, candidate, trusted=index).ok:
-                current = candidate
-                break
-        else:
-            index += 1
+    shortened = True
+    while shortened:  # a removal late in the plan can make an earlier step unneeded
+        shortened = False
+        index = 0
+        while index < len(current):
+            for removed in _removals(system, current, index):
+                candidate = _without(system, problem.initial, current, removed)
+                if candidate is not None and replay(system, problem, candidate, trusted=index).ok:
+                    current, shortened = candidate, True
+                    break
+            else:
+                index += 1
     return current
 
 

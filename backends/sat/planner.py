@@ -78,6 +78,7 @@ class SatPlanner:
         if empty.ok:
             return self._found(problem, [], 0, started, proven=True)
         unrolling = self.unrolling(problem.mode)
+        unrolling.solver.clear_interrupt()  # one that came after the last call returned
         self._active = unrolling
         timer = threading.Timer(max(0.0, deadline - time.monotonic()), unrolling.solver.interrupt)
         timer.start()
@@ -102,19 +103,6 @@ class SatPlanner:
             *(unrolling.completion(t, k) for t in sorted(problem.completions)),
         ]
 
-    def _solve(
-        self, unrolling: Unrolling, assumptions: list[int], conflicts: int | None
-    ) -> bool | None:
-        solver = unrolling.solver
-        if conflicts is None:
-            solver.conf_budget(-1)
-        else:
-            solver.conf_budget(conflicts)
-        answer = solver.solve_limited(assumptions=assumptions, expect_interrupt=True)
-        if answer is None:
-            solver.clear_interrupt()
-        return None if answer is None else bool(answer)
-
     def _stopped(self, deadline: float) -> bool:
         return self._cancelled.is_set() or time.monotonic() >= deadline
 
@@ -122,8 +110,9 @@ class SatPlanner:
         self, unrolling: Unrolling, problem: PlanningProblem, started: float, deadline: float
     ) -> PlanResult:
         for k in range(1, problem.max_steps + 1):
-            answer = self._solve(unrolling, self._assumptions(unrolling, problem, k), None)
-            if answer is None:  # interrupted: the budget ran out or the call was cancelled
+            assumptions = self._assumptions(unrolling, problem, k)
+            answer = unrolling.solve_until(assumptions, deadline, self._cancelled.is_set)
+            if answer is None:
                 return self._unknown(problem, k, started)
             if answer:
                 true = set(unrolling.solver.get_model())
@@ -145,7 +134,7 @@ class SatPlanner:
                 if n < lowest:
                     continue
                 share = max(1, int(effort * GAMMA ** (n - lowest)))
-                answer = self._solve(unrolling, self._assumptions(unrolling, problem, n), share)
+                answer = unrolling.solve(self._assumptions(unrolling, problem, n), share)
                 if self._stopped(deadline):
                     return self._unknown(problem, n, started)
                 if answer is True:
