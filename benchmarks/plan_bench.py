@@ -83,7 +83,7 @@ class Settings:
     optimal_budget: float
 
 
-FULL = Settings(runs=11, optimal_runs=3, fast_budget=10.0, optimal_budget=300.0)
+FULL = Settings(runs=11, optimal_runs=1, fast_budget=10.0, optimal_budget=300.0)
 QUICK = Settings(runs=3, optimal_runs=1, fast_budget=5.0, optimal_budget=30.0)
 
 
@@ -252,7 +252,11 @@ def run_point(point: Point, settings: Settings, optimal: bool) -> Result:
             max_steps=bound,
             budget=settings.optimal_budget,
         )
-        result.optimal, _ = _repeat(planner.plan, system, best, settings.optimal_runs - 1)
+        # a fresh planner for every run: on the same solver a repeated proof is only a
+        # replay of the clauses it learnt the first time, which says nothing
+        result.optimal, _ = _repeat(
+            lambda problem: SatPlanner(model).plan(problem), system, best, settings.optimal_runs - 1
+        )
         if result.optimal.first_ms is not None:
             result.optimal.times_ms.insert(0, result.optimal.first_ms)
     return result

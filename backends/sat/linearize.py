@@ -57,48 +57,39 @@ def apply(
 def drop_unneeded(
     system: System, problem: PlanningProblem, steps: list[PlanStep]
 ) -> list[PlanStep]:
-    """Remove a step, or a step and the next one that depends on it (a move and its arrival),
-    while the plan still replays; from the first step to the last, repeatedly."""
+    """Action elimination (Nakhost and Müller, 2010): remove a step, and with it every later
+    step that can no longer be taken; keep the shorter plan if it still replays. From the
+    first step to the last, until a whole pass removes nothing."""
     current = steps
     shortened = True
     while shortened:  # a removal late in the plan can make an earlier step unneeded
         shortened = False
         index = 0
         while index < len(current):
-            for removed in _removals(system, current, index):
-                candidate = _without(system, problem.initial, current, removed)
-                if candidate is not None and replay(system, problem, candidate, trusted=index).ok:
-                    current, shortened = candidate, True
-                    break
+            candidate = _eliminate(system, problem.initial, current, index)
+            if replay(system, problem, candidate, trusted=index).ok:
+                current, shortened = candidate, True
             else:
                 index += 1
     return current
 
 
-def _removals(system: System, steps: list[PlanStep], index: int) -> list[tuple[int, ...]]:
-    t = system.by_name[steps[index].transition].transition
-    touched = reads_of(t) | t.writes
-    for later in range(index + 1, len(steps)):
-        u = system.by_name[steps[later].transition].transition
-        if u.writes & touched or t.writes & reads_of(u):
-            return [(index,), (index, later)]
-    return [(index,)]
-
-
-def _without(
-    system: System, initial: Mapping[str, Value], steps: list[PlanStep], removed: tuple[int, ...]
-) -> list[PlanStep] | None:
-    """The plan without the steps `removed`, later states recomputed (free choices kept)."""
-    first = removed[0]
-    state = dict(steps[first - 1].state) if first else dict(initial)
-    rest = []
-    for index in range(first + 1, len(steps)):
-        if index in removed:
-            continue
-        step = steps[index]
+def _eliminate(
+    system: System, initial: Mapping[str, Value], steps: list[PlanStep], index: int
+) -> list[PlanStep]:
+    """The plan without step `index` and without the later steps that then cannot be taken
+    (guard false, or nothing left to change); the others recomputed, free choices kept."""
+    state = dict(steps[index - 1].state) if index else dict(initial)
+    kept = []
+    for step in steps[index + 1 :]:
         t = system.by_name[step.transition]
         if not t.guard(state):
-            return None
-        state = apply(system, t, state, step.state)
-        rest.append(PlanStep(step.transition, state))
-    return [*steps[:first], *rest]
+            continue
+        after = apply(system, t, state, step.state)
+        if after == state or any(
+            not system.domains[x].contains(after[x]) for x in t.transition.writes
+        ):
+            continue
+        state = after
+        kept.append(PlanStep(step.transition, state))
+    return [*steps[:index], *kept]

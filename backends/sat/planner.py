@@ -135,12 +135,12 @@ class SatPlanner:
                     continue
                 share = max(1, int(effort * GAMMA ** (n - lowest)))
                 answer = unrolling.solve(self._assumptions(unrolling, problem, n), share)
-                if self._stopped(deadline):
-                    return self._unknown(problem, n, started)
                 if answer is True:
                     return self._found_rounds(unrolling, problem, n, started)
                 if answer is False:
                     lowest = n + 1  # monotone: rounds may be empty, so all shorter fail too
+                elif self._stopped(deadline):
+                    return self._unknown(problem, n, started)
             effort *= 2
         return self._no_plan(problem, problem.max_steps, started)
 
