@@ -30,7 +30,7 @@ class ExplicitChecker:
 
     def __init__(self, model: Model, *, max_states: int = 200_000) -> None:
         self.model = model
-        self.system = System(model)
+        self.system = System(model, spontaneous=True)  # the world may do anything
         self.max_states = max_states
         self.names = self.system.variables
 

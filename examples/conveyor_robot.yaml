@@ -33,9 +33,13 @@ resources:
     effects:
       reach: "act != ref / act := ref"
       pick:  "grip && !holding && act == conveyor && conveyor.s2 / holding := true, conveyor.s2 := false"
-      drop:  "!grip && holding / holding := false"
+      drop:  "!grip && holding / holding := false, bin.full := true"
     maintenance:
       reset: "true / ref := home, act := home, grip := false"
+    specs:
+      hold_until_bin: "!(!grip && holding && act != bin)"    # only let go over the bin
+  bin:
+    measured: {full: bool = false}
   camera:
     goal:     {snap: bool = false}
     measured: {color: "{none, red, green} = none"}
@@ -54,7 +58,7 @@ decisions:
 operations:
   move:   {pre: "product == s1", goal: "conveyor.s2", effects: "product := s2"}
   pick:   {pre: "product == s2", goal: "robot.holding && robot.act == conveyor", effects: "product := robot"}
-  place:  {pre: "product == robot", goal: "robot.act == bin && !robot.holding", effects: "product := bin"}
+  place:  {pre: "product == robot", goal: "bin.full", effects: "product := bin"}
   scan:
     pre: "product == s2 && color == unknown"
     variants:

@@ -108,7 +108,7 @@ def run_plan(
     """Steps 2 and 3: the automatic fixpoint, then each controlled step the plan allows now
     and whose guard holds, in plan order, each followed by the fixpoint again. Effect steps
     are left to be awaited; `disabled` controlled transitions (an unavailable resource's) are
-    not taken."""
+    not taken, nor is a step into a state that violates a resource specification."""
     settled = settle(system, state, progress, bound)
     taken = list(settled.taken)
     state, progress = settled.state, settled.progress
@@ -142,6 +142,8 @@ def _next_controlled(
         ):
             continue
         after = successor(system, transition, state, step.state)
-        if after is not None:
+        # the controller never commands a state that violates a specification (the world
+        # may have moved since the plan was made: the step then waits for a new plan)
+        if after is not None and not system.violated_specs(after):
             return index, transition, after
     return None

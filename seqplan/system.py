@@ -97,17 +97,20 @@ class System:
 
     Maintenance transitions are included only for recovery planning. Effects without a
     timeout are spontaneous world events (an operator entering a zone): no plan waits for
-    one, so they are left out here too (the runner still recognises them when they happen).
+    one, so planning leaves them out (`spontaneous=False`; the runner still recognises them
+    when they happen), while model checking, which asks what may happen, keeps them.
     """
 
-    def __init__(self, model: Model, *, maintenance: bool = False) -> None:
+    def __init__(
+        self, model: Model, *, maintenance: bool = False, spontaneous: bool = False
+    ) -> None:
         self.model = model
         self.domains: dict[str, Domain] = {n: v.domain for n, v in model.variables.items()}
         chosen = [
             t
             for t in (*model.all_transitions, *_operation_transitions(model))
             if (maintenance or t.kind is not TransitionKind.MAINTENANCE)
-            and not (t.kind is TransitionKind.EFFECT and t.timeout is None)
+            and (spontaneous or not (t.kind is TransitionKind.EFFECT and t.timeout is None))
         ]
         self.transitions = tuple(compile_transition(t) for t in chosen)
         self.by_name = {t.name: t for t in self.transitions}

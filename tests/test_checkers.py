@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from oracle import reachable_states
+
 from seqplan import ModelBuilder, load_model
 from seqplan.backends.explicit import ExplicitChecker
 from seqplan.backends.protocol import Verdict
@@ -88,7 +90,9 @@ def test_a_non_inductive_invariant_is_unknown_for_sat_and_decided_explicitly() -
     sat = SatChecker(model).check_invariant(never_both.predicate, max_depth=6)
     assert sat.verdict is Verdict.UNKNOWN and sat.bound == 6
     explicit = ExplicitChecker(model).check_invariant(never_both.predicate)
-    assert explicit.verdict is Verdict.HOLDS and explicit.bound == 1868
+    # as many states as the brute-force oracle reaches
+    reachable = reachable_states(System(model, spontaneous=True), model.initial_state())
+    assert explicit.verdict is Verdict.HOLDS and explicit.bound == len(reachable)
 
 
 def test_from_any_checks_every_state_that_satisfies_the_specifications() -> None:

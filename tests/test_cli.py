@@ -25,8 +25,8 @@ def test_show_lists_every_part_of_the_model() -> None:
     assert result.returncode == 0, result.stderr
     out = result.stdout
     assert "Model conveyor_robot (examples/conveyor_robot.yaml)" in out
-    assert "3 resources, 12 variables (5 measured, 4 goal, 1 estimated, 2 decision)" in out
-    assert "state space: 41,472 states (2^15.3)" in out
+    assert "4 resources, 13 variables (6 measured, 4 goal, 1 estimated, 2 decision)" in out
+    assert "state space: 82,944 states (2^16.3)" in out
     for expected in [
         "robot.ref",
         "{home, conveyor, bin}",

@@ -21,7 +21,9 @@ UNBOUNDED = 200
 LENGTHS: Counter[str] = Counter()
 
 
-@settings(max_examples=250, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(
+    max_examples=250, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
+)
 @given(planning_cases())
 def test_sat_planner_agrees_with_breadth_first_search(case: tuple[Model, PlanningProblem]) -> None:
     model, problem = case

@@ -80,11 +80,13 @@ def check_properties(
         if result.verdict is Verdict.UNKNOWN:
             # not inductive: where the reachable states are few, visiting them all decides
             explicit = ExplicitChecker(model).check_invariant(
-                prop.predicate, from_any=prop.from_any, budget=budget
+                prop.predicate, from_any=prop.from_any, budget=max(0.0, budget - result.seconds)
             )
+            spent = explicit.seconds + result.seconds
             if explicit.verdict is not Verdict.UNKNOWN:
-                explicit = replace(explicit, seconds=explicit.seconds + result.seconds)
-                result, backend = explicit, "explicit"
+                result, backend = replace(explicit, seconds=spent), "explicit"
+            else:
+                result = replace(result, seconds=spent)
         outcomes.append(
             Outcome(
                 prop, result.verdict.value, result.seconds, backend, _detail(result), result.trace
@@ -112,6 +114,8 @@ def render_checks(outcomes: Sequence[Outcome], out: Console | None = None) -> No
         millis = f"{o.seconds * 1000:.1f} ms" if o.verdict != "skipped" else "-"
         table.add_row(o.prop.name, o.prop.kind.value, o.verdict, millis, o.backend, o.detail)
     out.print(table)
+    if not any(o.verdict != "skipped" for o in outcomes):
+        out.print("Nothing was checked: the model has no invariant (`invar`) property.")
     for o in outcomes:
         if o.trace is not None:
             out.print()

@@ -11,15 +11,16 @@ from seqplan.tui.tables import step_table
 
 def describe_search(result: PlanResult) -> str:
     stats = result.stats
-    millis = stats.seconds * 1000
-    if stats.mode is Mode.OPTIMAL:
-        how = "optimal mode, proven shortest" if stats.proven_shortest else "optimal mode"
-    else:
-        rounds = "round" if stats.horizon == 1 else "rounds"
-        how = f"fast mode, {stats.horizon} {rounds}, not proven shortest"
-        if stats.proven_shortest:
-            how = "fast mode, nothing to do"
-    return f"{how}, {millis:.1f} ms, {stats.backend}"
+    millis = f"{stats.seconds * 1000:.1f} ms, {stats.backend}"
+    optimal = stats.mode is Mode.OPTIMAL
+    if result.status is not PlanStatus.FOUND:
+        return f"{stats.mode.value} mode, {millis}"
+    if result.plan is not None and not result.plan.steps:
+        return f"the goal is reached and stable already, {millis}"
+    if optimal:
+        return f"optimal mode, proven shortest, {millis}"
+    rounds = "round" if stats.horizon == 1 else "rounds"
+    return f"fast mode, {stats.horizon} {rounds}, not proven shortest, {millis}"
 
 
 def render_plan(result: PlanResult, goal_text: str, out: Console | None = None) -> None:

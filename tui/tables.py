@@ -45,11 +45,8 @@ def plan_json(plan: Plan) -> dict[str, Any]:
     return {
         "initial": state_json(plan.initial),
         "steps": [
-            {
-                "transition": step.transition,
-                "state": state_json(step.state),
-                "depends_on": sorted(plan.depends_on[i]) if plan.depends_on else [],
-            }
+            {"transition": step.transition, "state": state_json(step.state)}
+            | ({"depends_on": sorted(plan.depends_on[i])} if plan.depends_on else {})
             for i, step in enumerate(plan.steps)
         ],
         "transitions": list(plan.transitions),

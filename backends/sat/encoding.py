@@ -95,6 +95,32 @@ class Unrolling:
         self.exclusive_groups = [g for g in dict.fromkeys(map(tuple, groups)) if len(g) > 1]
         """Sets of transitions of which at most one may be in a parallel step."""
         self.exclusive_pairs = sorted(pairs)
+        self.commuting = self._commuting_pairs(pairs)
+
+    def _commuting_pairs(self, exclusive: set[tuple[str, str]]) -> list[tuple[str, str]]:
+        """Pairs (first, second), in model order, that may be swapped when adjacent in a
+        sequential plan without changing what it does: they touch no common variable,
+        specification or automatic transition, are of the same urgency class, and the
+        first enables no automatic transition. Plans take them in this order only, which
+        keeps every plan length and prunes the interleavings a deepening search refutes."""
+        dependent = set(exclusive)
+        for group in self.exclusive_groups:
+            dependent.update(itertools.combinations(sorted(group), 2))
+        triggers = set(self.triggers)
+        ts = self.system.transitions
+        found = []
+        for a, b in itertools.combinations(ts, 2):
+            pair = (min(a.name, b.name), max(a.name, b.name))
+            if pair in dependent:
+                continue
+            first, second = sorted((a, b), key=lambda t: t.name)
+            automatic = first.kind is TransitionKind.AUTOMATIC
+            if automatic != (second.kind is TransitionKind.AUTOMATIC):
+                continue
+            if not automatic and first.name in triggers:
+                continue
+            found.append((first.name, second.name))
+        return found
 
     # literals and gates ------------------------------------------------------------------
 
@@ -322,6 +348,9 @@ class Unrolling:
             self._add([-urgent, -a])
         if not self.parallel:
             self._exactly_one(list(acts.values()))
+            if i > 0:  # of two commuting steps in a row, the first in model order goes first
+                for first, second in self.commuting:
+                    self._add([-self._acts[(second, i - 1)], -acts[first]])
             return
         for w, r in self.exclusive_pairs:
             self._add([-acts[w], -acts[r]])

@@ -30,7 +30,7 @@ class SatChecker:
 
     def __init__(self, model: Model, *, solver: str = "glucose4") -> None:
         self.model = model
-        self.system = System(model)
+        self.system = System(model, spontaneous=True)  # the world may do anything
         self.unrolling = Unrolling(self.system, parallel=False, solver=solver)
         self._distinct: dict[tuple[int, int], int] = {}
 
