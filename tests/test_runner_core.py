@@ -514,6 +514,25 @@ def test_a_specification_the_world_violates_is_reported() -> None:
     assert second.unexpected == (UnexpectedEvent("r.blocked", False, True),)
 
 
+def test_the_runner_never_commands_a_state_that_violates_a_specification() -> None:
+    b = ModelBuilder("cell")
+    arm = b.resource("arm")
+    arm.measured("at_belt", bool, False)
+    belt = b.resource("belt")
+    belt.goal("motor", bool, False)
+    belt.controlled("start", "!motor / motor := true")
+    b.spec("apart", "!(belt.motor && arm.at_belt)")
+    system = System(b.build())
+    runner = start_plan(system, initial_runner_state(system), hand_plan(system, ["belt.start"]))
+    # the arm is at the belt before the motor could start: the start waits
+    result = tick(system, runner, {"arm.at_belt": True}, 0.0)
+    assert names(result) == [] and result.state["belt.motor"] is False
+    assert result.violations == ()
+    # once the arm is away again the step is taken
+    later = tick(system, result.runner, {"arm.at_belt": False}, 1.0)
+    assert names(later) == ["belt.start"] and later.goals == {"belt.motor": True}
+
+
 # --- does the rest of the plan still reach the goal? ---------------------------------------
 
 
