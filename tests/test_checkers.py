@@ -4,13 +4,17 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from hypothesis import HealthCheck, given, settings
 from oracle import reachable_states
+from planning_models import planning_cases
 
-from seqplan import ModelBuilder, load_model
+from seqplan import Model, ModelBuilder, load_model
 from seqplan.backends.explicit import ExplicitChecker
 from seqplan.backends.protocol import Verdict
 from seqplan.backends.sat.invariants import SatChecker
+from seqplan.expr import Not
 from seqplan.model import TransitionKind
+from seqplan.planning import PlanningProblem
 from seqplan.query import resolve_predicate
 from seqplan.system import System, compile_expr
 
@@ -111,3 +115,28 @@ def test_explicit_search_gives_up_honestly_on_large_models() -> None:
     invariant = resolve_predicate(model, "r.n <= 5")
     result = ExplicitChecker(model, max_states=3).check_invariant(invariant)
     assert result.verdict is Verdict.UNKNOWN
+
+
+@settings(
+    max_examples=150, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
+)
+@given(planning_cases())
+def test_sat_and_explicit_checkers_agree(case: tuple[Model, PlanningProblem]) -> None:
+    """The invariant "the goal never holds" on random models: BMC finds a counterexample
+    exactly as long as breadth-first search does; a proof is never contradicted."""
+    model, problem = case
+    invariant = Not(problem.goal)
+    explicit = ExplicitChecker(model).check_invariant(invariant)
+    sat = SatChecker(model).check_invariant(invariant, max_depth=8, budget=30.0)
+    assert explicit.verdict is not Verdict.UNKNOWN
+    if explicit.verdict is Verdict.HOLDS:
+        assert sat.verdict is not Verdict.VIOLATED
+    else:
+        assert explicit.trace is not None
+        assert_trace_is_a_run(model, explicit.trace, invariant)
+        if len(explicit.trace.steps) <= 8:
+            assert sat.verdict is Verdict.VIOLATED and sat.trace is not None
+            assert len(sat.trace.steps) == len(explicit.trace.steps)
+            assert_trace_is_a_run(model, sat.trace, invariant)
+    if sat.verdict is Verdict.HOLDS:
+        assert explicit.verdict is Verdict.HOLDS
