@@ -98,7 +98,7 @@ class Unrolling:
         self.commuting = self._commuting_pairs(pairs)
 
     def _commuting_pairs(self, exclusive: set[tuple[str, str]]) -> list[tuple[str, str]]:
-        """Pairs (first, second), in model order, that may be swapped when adjacent in a
+        """Pairs (first, second), ordered by name, that may be swapped when adjacent in a
         sequential plan without changing what it does: they touch no common variable,
         specification or automatic transition, are of the same urgency class, and the
         first enables no automatic transition. Plans take them in this order only, which
@@ -348,7 +348,7 @@ class Unrolling:
             self._add([-urgent, -a])
         if not self.parallel:
             self._exactly_one(list(acts.values()))
-            if i > 0:  # of two commuting steps in a row, the first in model order goes first
+            if i > 0:  # of two commuting steps in a row, the first by name goes first
                 for first, second in self.commuting:
                     self._add([-self._acts[(second, i - 1)], -acts[first]])
             return

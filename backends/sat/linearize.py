@@ -2,8 +2,9 @@
 
 A round of a fast-mode plan is a set of transitions that may be applied one after another in
 any order, except that one whose writes enable an automatic transition for the next round
-goes last. The sequence is then shortened greedily: a step whose removal still replays to a
-stable goal is dropped (parallel steps buy few rounds with some steps to spare).
+goes last. The sequence is then shortened by action elimination: a step is removed together
+with the later steps that can then no longer be taken, and the removal is kept if the plan
+still replays to a stable goal (parallel rounds buy few rounds with some steps to spare).
 """
 
 from __future__ import annotations

@@ -1,0 +1,5 @@
+resources:
+  r:
+    goal: {b: bool = false}
+    controlled:
+      c1: *b / b := true

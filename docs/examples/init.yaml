@@ -1,0 +1,5 @@
+resources:
+  r:
+    goal: {g: bool = true}
+    specs:
+      off: "!g"
