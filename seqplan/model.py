@@ -237,6 +237,8 @@ class Model:
     properties: tuple[Property, ...] = ()
     fairness: tuple[Expr, ...] = ()
     defaults: Defaults = field(default_factory=Defaults)
+    forbidden: Expr | None = None
+    """Set by guard extraction: the states no controlled step may enter (SEMANTICS §6)."""
     source: str | None = field(default=None, compare=False, repr=False)
     """The file the model was read from, if any."""
 

@@ -112,6 +112,9 @@ class System:
             if (maintenance or t.kind is not TransitionKind.MAINTENANCE)
             and (spontaneous or not (t.kind is TransitionKind.EFFECT and t.timeout is None))
         ]
+        self.forbidden = None if model.forbidden is None else compile_expr(model.forbidden)
+        """Where guard extraction ran: the states no controlled step may enter. The extended
+        guards keep deterministic steps out; a free action's choice is checked here."""
         self.transitions = tuple(compile_transition(t) for t in chosen)
         self.by_name = {t.name: t for t in self.transitions}
         self.automatic = tuple(t for t in self.transitions if t.kind is TransitionKind.AUTOMATIC)
@@ -157,11 +160,12 @@ class System:
                 yield after
             return
         choices = [self.domains[name].values() for name in transition.free]
+        forbidden = self.forbidden if transition.kind is TransitionKind.CONTROLLED else None
         for picked in itertools.product(*choices):
             after = dict(state)
             after.update(updates)
             after.update(zip(transition.free, picked, strict=True))
-            if after != state:
+            if after != state and not (forbidden is not None and forbidden(after)):
                 yield after
 
     def enabled(self, transition: CompiledTransition, state: State) -> bool:

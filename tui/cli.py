@@ -17,6 +17,7 @@ from typing import Any, TypeVar
 import click
 
 from seqplan import __name__ as _package
+from seqplan.backends.guards import extract_guards, guarded
 from seqplan.backends.sat import SatPlanner
 from seqplan.describe import describe_model
 from seqplan.domains import Value
@@ -26,6 +27,7 @@ from seqplan.model import Model
 from seqplan.planning import Mode, PlanningProblem, PlanStatus
 from seqplan.query import parse_assignment, resolve_predicate
 from seqplan.tui.checks import check_properties, render_checks, select_properties
+from seqplan.tui.guard_tables import render_guards, supervisor_json
 from seqplan.tui.plans import render_plan
 from seqplan.tui.show import render_model
 from seqplan.tui.tables import result_json
@@ -53,8 +55,18 @@ def reports_bad_input(command: F) -> F:
     return wrapper  # type: ignore[return-value]
 
 
-def _load(path: str) -> Model:
-    return load_model(Path(path))
+def _load(path: str, *, guards: bool = True) -> Model:
+    """The model, with its extracted guards unless `guards` is off (SEMANTICS §6); guard
+    extraction's diagnostics (a forbidden initial state, ...) are bad input too."""
+    model = load_model(Path(path))
+    return guarded(model) if guards else model
+
+
+UNGUARDED = click.option(
+    "--unguarded",
+    is_flag=True,
+    help="Use the model as written, without the guards extracted from its specifications.",
+)
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
@@ -69,7 +81,8 @@ def cli() -> None:
 @reports_bad_input
 def show(model: str, as_json: bool) -> None:
     """Show a model: resources, variables, transitions, specifications, operations."""
-    loaded = _load(model)
+    loaded = load_model(Path(model))
+    extract_guards(loaded)  # its diagnostics: a model that cannot be controlled is bad input
     if as_json:
         click.echo(json.dumps(describe_model(loaded), indent=2))
     else:
@@ -101,6 +114,7 @@ def _start_state(model: Model, assignments: tuple[str, ...]) -> dict[str, Value]
 @click.option("--optimal", is_flag=True, help="The fewest transitions, proven.")
 @click.option("--budget", type=click.FloatRange(min=0, min_open=True), help="Seconds to search.")
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
+@UNGUARDED
 @reports_bad_input
 def plan(
     model: str,
@@ -110,9 +124,10 @@ def plan(
     optimal: bool,
     budget: float | None,
     as_json: bool,
+    unguarded: bool,
 ) -> None:
     """Plan from the initial state (or --from values) to a stable --goal."""
-    loaded = _load(model)
+    loaded = _load(model, guards=not unguarded)
     errors: list[ModelError] = []
     try:
         goal = resolve_predicate(loaded, goal_text, "--goal")
@@ -153,12 +168,18 @@ def plan(
     help="Seconds per property.",
 )
 @click.option("--json", "as_json", is_flag=True, help="Print the results as JSON.")
+@UNGUARDED
 @reports_bad_input
 def check(
-    model: str, names: tuple[str, ...], depth: int | None, budget: float, as_json: bool
+    model: str,
+    names: tuple[str, ...],
+    depth: int | None,
+    budget: float,
+    as_json: bool,
+    unguarded: bool,
 ) -> None:
     """Prove or refute the model's `verify` properties (invariants, with the SAT backend)."""
-    loaded = _load(model)
+    loaded = _load(model, guards=not unguarded)
     chosen = select_properties(loaded, names)
     outcomes = check_properties(
         loaded, chosen, depth if depth is not None else loaded.defaults.max_steps, budget
@@ -169,6 +190,19 @@ def check(
         render_checks(outcomes)
     negative = any(o.verdict in ("violated", "unknown") for o in outcomes)
     sys.exit(EXIT_NEGATIVE if negative else EXIT_OK)
+
+
+@cli.command()
+@click.argument("model", type=click.Path(dir_okay=False))
+@click.option("--json", "as_json", is_flag=True, help="Print the guards as JSON.")
+@reports_bad_input
+def guards(model: str, as_json: bool) -> None:
+    """The guards extracted from the resource specifications, per controlled transition."""
+    supervisor = extract_guards(load_model(Path(model)))
+    if as_json:
+        click.echo(json.dumps(supervisor_json(supervisor), indent=2))
+    else:
+        render_guards(supervisor)
 
 
 def main() -> None:

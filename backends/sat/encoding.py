@@ -331,6 +331,9 @@ class Unrolling:
                     else:
                         self._add([-a, -lit])
             self._add([-a, *(self._differs(x, i) for x in t.transition.writes)])
+            forbidden = system.model.forbidden
+            if forbidden is not None and t.free and t.kind is TransitionKind.CONTROLLED:
+                self._add([-a, -self.pred(forbidden, i + 1)])  # a free choice stays allowed
         for name, domain in system.domains.items():
             movers = [acts[w] for w in self.writers[name]]
             for v in _frame_values(domain):
