@@ -130,6 +130,21 @@ class Encoding:
                 )
         return u
 
+    def changes(self, t: Transition) -> Function:
+        """Taking t would change the state (SEMANTICS §2: where it would not, t is not
+        enabled, so nothing needs guarding there)."""
+        u = self.bdd.false
+        for action in t.actions:
+            if action.value is None:
+                if self.domains[action.target].size() > 1:
+                    return self.bdd.true
+                continue
+            current = self.values(Var(action.target))
+            for v, lit in self.values(action.value).items():
+                if v in current:
+                    u |= lit & ~current[v]
+        return u
+
     def after(self, t: Transition, target_set: Function) -> Function:
         """The states from which some way of taking t leads into `target_set` (t's guard not
         included)."""

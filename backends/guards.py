@@ -16,18 +16,19 @@ import time
 from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
-
-from dd import cudd
+from typing import Any
 
 from seqplan.backends.bdd import Encoding, Function, bdd_or
 from seqplan.domains import BoolDomain, Domain, RangeDomain, Value, format_value
-from seqplan.errors import ModelError, ModelErrors
+from seqplan.errors import ModelErrors
 from seqplan.expr import TRUE, Binary, Const, Expr, Not, Var, variables_of
 from seqplan.model import Model, Spec, Transition, TransitionKind, VarKind
 from seqplan.semantics import holds
 from seqplan.system import System
 
 _UNCONTROLLABLE = (TransitionKind.AUTOMATIC, TransitionKind.EFFECT)
+MINIMIZE_UP_TO = 64
+"""Sums of more products than this are printed as the irredundant cover found, unwidened."""
 _LITERAL_ORDER = {VarKind.GOAL: 0, VarKind.ESTIMATED: 1, VarKind.DECISION: 2, VarKind.MEASURED: 3}
 
 
@@ -86,7 +87,6 @@ def extract_guards(model: Model) -> Supervisor:
         if t.kind in _UNCONTROLLABLE
     ]
     enabled = {t.name: enc.enabled(t) & enc.valid for t in uncontrollable}
-    _check_satisfiable(model, enc)
     bad = _fixed_point(enc, uncontrollable, enabled, _violations(enc, model.all_specs))
     _check_initial(model, enc, bad)
     good = enc.valid & ~bad
@@ -95,7 +95,7 @@ def extract_guards(model: Model) -> Supervisor:
     per_spec: dict[str, Function] = {}
     guards = []
     for t in controlled:
-        care = enc.valid & enc.enabled(t) & ~bad
+        care = enc.valid & enc.enabled(t) & enc.changes(t) & ~bad
         allowed = enc.after(t, good)
         if care & ~allowed == enc.bdd.false:
             guards.append(ExtractedGuard(t.name, t.guard, TRUE))
@@ -138,21 +138,6 @@ def _fixed_point(
 
 
 # diagnostics ---------------------------------------------------------------------------
-
-
-def _check_satisfiable(model: Model, enc: Encoding) -> None:
-    errors = []
-    for spec in model.all_specs:
-        if enc.valid & enc.pred(spec.predicate) == enc.bdd.false:
-            errors.append(
-                ModelError(
-                    f"the specification {spec.name} holds in no state: it forbids everything",
-                    spec.location,
-                    _spec_path(spec),
-                )
-            )
-    if errors:
-        raise ModelErrors(errors)
 
 
 def _check_initial(model: Model, enc: Encoding, bad: Function) -> None:
@@ -221,54 +206,100 @@ def readable(
     enc: Encoding, u: Function, order: Sequence[str], care: Function | None = None
 ) -> Expr:
     """A BDD as a sum of products of literals over model variables (never bits or `ite`),
-    equal to `u` wherever `care` holds; each product made as large, and the sum as short,
-    as the don't-cares allow (expand, then drop redundant products: Espresso's two moves)."""
+    equal to `u` wherever `care` holds. The products come from Minato and Morreale's
+    irredundant sum of products between `u && care` and `u || !care`; each is then widened as
+    far as the don't-cares allow and the redundant ones dropped (Espresso's two moves)."""
     care = enc.valid if care is None else care
-    bit_owner = {bit: name for name, bits in enc.bits.items() for bit in bits}
-    terms = _minimize(enc, _terms(enc, cudd.restrict(u, care), order, bit_owner), u, care)
+    owner = {bit: name for name, bits in enc.bits.items() for bit in bits}
+    cubes = _isop(enc, u & care, u | ~care, {})
+    found = [t for t in (_term_of_cube(enc, cube, owner) for cube in cubes) if t is not None]
+    # already irredundant; widening pays for guards, not for a forbidden set of hundreds
+    terms = _minimize(enc, found, u, care) if len(found) <= MINIMIZE_UP_TO else found
     if not terms:
         return Const(False)
-    exprs = [_conjunction([_literal(enc.domains[n], n, vs) for n, vs in term]) for term in terms]
+    rank = {name: i for i, name in enumerate(order)}
+    exprs = []
+    for term in terms:
+        literals = sorted(term, key=lambda lit: rank[lit[0]])
+        exprs.append(_conjunction([_literal(enc.domains[n], n, vs) for n, vs in literals]))
     result = exprs[0]
     for e in exprs[1:]:
         result = Binary("||", result, e)
     return result
 
 
+Cube = dict[str, bool]
 Term = list[tuple[str, tuple[Value, ...]]]
 
 
-def _terms(enc: Encoding, u: Function, order: Sequence[str], owner: dict[str, str]) -> list[Term]:
-    if u == enc.bdd.false:
+def _isop(
+    enc: Encoding,
+    lower: Function,
+    upper: Function,
+    memo: dict[tuple[Function, Function], list[Cube]],
+) -> list[Cube]:
+    """Cubes over bits whose sum lies between `lower` and `upper` (Minato–Morreale)."""
+    bdd = enc.bdd
+    if lower == bdd.false:
         return []
-    if u == enc.bdd.true:
-        return [[]]
-    support = {owner[b] for b in enc.bdd.support(u)}
-    name = next(n for n in order if n in support)
-    domain = enc.domains[name]
-    groups: dict[Function, list[Value]] = {}
-    for value in domain.values():
-        point = {b: (enc.bdd.true if c else enc.bdd.false) for b, c in _bits_of(enc, name, value)}
-        groups.setdefault(enc.bdd.let(point, u), []).append(value)
-    found: list[Term] = []
-    for cofactor, values in groups.items():
-        head: Term = [] if len(values) == domain.size() else [(name, tuple(values))]
-        found += [head + tail for tail in _terms(enc, cofactor, order, owner)]
-    return found
+    if upper == bdd.true:
+        return [{}]
+    key = (lower, upper)
+    if key in memo:
+        return memo[key]
+    levels = [bdd.level_of_var(v) for v in bdd.support(lower) | bdd.support(upper)]
+    bit = bdd.var_at_level(min(levels))
+    l0, l1 = bdd.let({bit: bdd.false}, lower), bdd.let({bit: bdd.true}, lower)
+    u0, u1 = bdd.let({bit: bdd.false}, upper), bdd.let({bit: bdd.true}, upper)
+    c0 = _isop(enc, l0 & ~u1, u0, memo)
+    c1 = _isop(enc, l1 & ~u0, u1, memo)
+    covered0 = _cover(bdd, c0)
+    covered1 = _cover(bdd, c1)
+    rest = (l0 & ~covered0) | (l1 & ~covered1)
+    cd = _isop(enc, rest, u0 & u1, memo)
+    result = [{**c, bit: False} for c in c0] + [{**c, bit: True} for c in c1] + cd
+    memo[key] = result
+    return result
 
 
-def _term_bdd(enc: Encoding, term: Term) -> Function:
-    u = enc.bdd.true
-    for name, values in term:
-        u &= bdd_or(enc.bdd, (enc.equals(name, v) for v in values))
-    return u
+def _cover(bdd: Any, cubes: list[Cube]) -> Function:
+    return bdd_or(bdd, (bdd.cube(c) for c in cubes))
+
+
+def _term_of_cube(enc: Encoding, cube: Cube, owner: dict[str, str]) -> Term | None:
+    """A cube over bits as literals over variables (the values whose codes fit the cube)."""
+    fixed: dict[str, dict[str, bool]] = {}
+    for bit, value in cube.items():
+        fixed.setdefault(owner[bit], {})[bit] = value
+    term: Term = []
+    for name, bits in fixed.items():
+        values = tuple(
+            v
+            for v in enc.domains[name].values()
+            if all(dict(_bits_of(enc, name, v))[b] == want for b, want in bits.items())
+        )
+        if not values:
+            return None  # only codes no value has: the cube covers no state
+        if len(values) < enc.domains[name].size():
+            term.append((name, values))
+    return term
 
 
 def _minimize(enc: Encoding, terms: list[Term], target: Function, care: Function) -> list[Term]:
     outside = care & ~target  # no product may reach into these states
+    literals: dict[tuple[str, tuple[Value, ...]], Function] = {}
+
+    def term_bdd(term: Term) -> Function:
+        u = enc.bdd.true
+        for literal in term:
+            if literal not in literals:
+                name, values = literal
+                literals[literal] = bdd_or(enc.bdd, (enc.equals(name, v) for v in values))
+            u &= literals[literal]
+        return u
 
     def fits(term: Term) -> bool:
-        return bool(_term_bdd(enc, term) & outside == enc.bdd.false)
+        return bool(term_bdd(term) & outside == enc.bdd.false)
 
     expanded: list[Term] = []
     for term in terms:
@@ -279,23 +310,36 @@ def _minimize(enc: Encoding, terms: list[Term], target: Function, care: Function
                 current = without
                 continue
             name, values = current[index]
+            if isinstance(enc.domains[name], BoolDomain):
+                continue  # a boolean literal widens only by being dropped
             for value in enc.domains[name].values():  # or widen the literal's values
                 if value in values:
                     continue
-                wider = (name, (*values, value))
+                wider = (name, _in_domain_order(enc, name, (*values, value)))
                 trial = [*current[:index], wider, *current[index + 1 :]]
                 if fits(trial):
                     current, values = trial, wider[1]
         if current not in expanded:
             expanded.append(current)
-    needed = care & target
-    kept = list(expanded)
-    for term in sorted(expanded, key=len, reverse=True):  # the longest products go first
-        others = [t for t in kept if t is not term]
-        cover = bdd_or(enc.bdd, (_term_bdd(enc, t) for t in others))
-        if needed & ~cover == enc.bdd.false:
-            kept = others
-    return [[(n, _in_domain_order(enc, n, vs)) for n, vs in t] for t in kept]
+    return _irredundant(enc, expanded, care & target, term_bdd)
+
+
+def _irredundant(enc: Encoding, terms: list[Term], needed: Function, term_bdd: Any) -> list[Term]:
+    """Drop, in one pass with the longest first, each product that the ones kept so far and
+    the ones still to come cover."""
+    ordered = sorted(terms, key=len, reverse=True)
+    bdds = [term_bdd(t) for t in ordered]
+    after = [enc.bdd.false] * (len(bdds) + 1)  # after[i]: the products from i on
+    for index in range(len(bdds) - 1, -1, -1):
+        after[index] = after[index + 1] | bdds[index]
+    kept: list[Term] = []
+    covered = enc.bdd.false
+    for index, term in enumerate(ordered):
+        if needed & ~(covered | after[index + 1]) != enc.bdd.false:
+            kept.append(term)
+            covered |= bdds[index]
+    order = {id(t): i for i, t in enumerate(terms)}
+    return sorted(kept, key=lambda t: order[id(t)])
 
 
 def _in_domain_order(enc: Encoding, name: str, values: tuple[Value, ...]) -> tuple[Value, ...]:

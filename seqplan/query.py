@@ -7,13 +7,16 @@ the text the user typed.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from seqplan.domains import BoolDomain, RangeDomain, Value
 from seqplan.draft import Src
 from seqplan.errors import ErrorSink, Location, ModelErrors
 from seqplan.expr import Expr
-from seqplan.model import Model
+from seqplan.model import Model, Spec
 from seqplan.parser import ExprSyntaxError, parse_predicate
 from seqplan.resolve import Resolver, Scope
+from seqplan.semantics import holds
 
 
 def resolve_predicate(model: Model, text: str, source: str = "<expression>") -> Expr:
@@ -33,6 +36,19 @@ def resolve_predicate(model: Model, text: str, source: str = "<expression>") -> 
     sink.raise_if_any()
     assert resolved is not None
     return resolved
+
+
+def add_spec(model: Model, name: str, text: str) -> Model:
+    """The model with one more model-level resource specification, checked like the others
+    (SEMANTICS §11: a running system's specifications can change; extract the guards of the
+    new model again)."""
+    where = Location("<spec>", None, None, text, 1, max(1, len(text)))
+    if any(s.name == name for s in model.all_specs):
+        raise ModelErrors.single(f"duplicate specification '{name}'", where)
+    predicate = resolve_predicate(model, text, "<spec>")
+    if not holds(predicate, model.initial_state()):
+        raise ModelErrors.single(f"the initial state violates the specification {name}", where)
+    return replace(model, specs=(*model.specs, Spec(name, predicate)), forbidden=None)
 
 
 def parse_assignment(model: Model, text: str, source: str = "--from") -> tuple[str, Value]:
