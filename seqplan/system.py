@@ -9,53 +9,56 @@ The meaning is exactly `seqplan.semantics`; this only makes it fast.
 from __future__ import annotations
 
 import itertools
-import operator
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from functools import cached_property
 
 from seqplan.domains import Domain, Value
-from seqplan.expr import Const, Expr, Name, Not, Var, variables_of
+from seqplan.expr import Binary, Const, Expr, Name, Not, Var, variables_of
 from seqplan.model import Model, Spec, Transition, TransitionKind
 
 State = Mapping[str, Value]
 Evaluator = Callable[[State], Value]
 
-_OPS: dict[str, Callable[[Value, Value], Value]] = {
-    "==": operator.eq,
-    "!=": operator.ne,
-    "<": operator.lt,
-    "<=": operator.le,
-    ">": operator.gt,
-    ">=": operator.ge,
-    "+": operator.add,
-    "-": operator.sub,
-    "<->": lambda a, b: bool(a) == bool(b),
-}
+_PY_OPS = {"==": "==", "!=": "!=", "<": "<", "<=": "<=", ">": ">", ">=": ">=", "+": "+", "-": "-"}
+
+
+def _python(expr: Expr) -> str:
+    """The expression as Python source over a state mapping `s`."""
+    if isinstance(expr, Const):
+        return repr(expr.value)
+    if isinstance(expr, Var):
+        return f"s[{expr.name!r}]"
+    if isinstance(expr, Not):
+        return f"(not {_python(expr.operand)})"
+    if isinstance(expr, Name):
+        raise TypeError(f"unresolved name {expr.text!r}")
+    if expr.op in ("&&", "||"):  # flattened: long sums of products must not nest deeply
+        word = " and " if expr.op == "&&" else " or "
+        return "(" + word.join(_python(e) for e in _chain(expr, expr.op)) + ")"
+    left, right = _python(expr.left), _python(expr.right)
+    if expr.op == "->":
+        return f"((not {left}) or {right})"
+    if expr.op == "<->":
+        return f"(bool({left}) == bool({right}))"
+    return f"({left} {_PY_OPS[expr.op]} {right})"
+
+
+def _chain(expr: Expr, op: str) -> list[Expr]:
+    """The operands of a run of one associative operator, left to right."""
+    if isinstance(expr, Binary) and expr.op == op:
+        return _chain(expr.left, op) + _chain(expr.right, op)
+    return [expr]
 
 
 def compile_expr(expr: Expr) -> Evaluator:
-    """A closure computing `seqplan.semantics.evaluate(expr, state)`."""
-    if isinstance(expr, Const):
-        value = expr.value
-        return lambda state: value
-    if isinstance(expr, Var):
-        name = expr.name
-        return lambda state: state[name]
-    if isinstance(expr, Not):
-        inner = compile_expr(expr.operand)
-        return lambda state: not inner(state)
-    if isinstance(expr, Name):
-        raise TypeError(f"unresolved name {expr.text!r}")
-    left, right = compile_expr(expr.left), compile_expr(expr.right)
-    if expr.op == "&&":
-        return lambda state: bool(left(state)) and bool(right(state))
-    if expr.op == "||":
-        return lambda state: bool(left(state)) or bool(right(state))
-    if expr.op == "->":
-        return lambda state: (not left(state)) or bool(right(state))
-    op = _OPS[expr.op]
-    return lambda state: op(left(state), right(state))
+    """A function computing `seqplan.semantics.evaluate(expr, state)`.
+
+    Generated as Python source from the (already type-checked) tree and compiled once: the
+    tick, plan replay and the oracles evaluate guards many thousand times per plan.
+    """
+    function: Evaluator = eval(f"lambda s: {_python(expr)}", {"__builtins__": {"bool": bool}})
+    return function
 
 
 def compile_transition(transition: Transition) -> CompiledTransition:

@@ -1518,31 +1518,39 @@ def test_initial_state_violation_path_names_the_specification(tmp_path: Path) ->
     )
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="SEMANTICS §5: an initial state forbidden after guard extraction (an effect enabled"
-    " in it leads into a violation) is reported at load; it loads without an error",
-)
 def test_initial_state_forbidden_after_guard_extraction(tmp_path: Path) -> None:
-    errors = load_errors(
-        tmp_path,
-        """\
-        model: m
-        resources:
-          conveyor:
-            goal: {motor: bool = true}
-          robot:
-            goal: {ref: "{home, conveyor} = conveyor"}
-            measured: {act: "{home, conveyor} = home"}
-            effects:
-              reach: "act != ref / act := ref"
-        specs:
-          no_motor_near_robot: "!(conveyor.motor && robot.act == conveyor)"
-        """,
+    """SEMANTICS §5: reported when the model is loaded for use (every command extracts the
+    guards; `seqplan.load_model` alone only reads the language, which has no BDDs)."""
+    path = tmp_path / "late.yaml"
+    path.write_text(
+        textwrap.dedent(
+            """\
+            model: m
+            resources:
+              conveyor:
+                goal: {motor: bool = true}
+              robot:
+                goal: {ref: "{home, conveyor} = conveyor"}
+                measured: {act: "{home, conveyor} = home"}
+                effects:
+                  reach: "act != ref / act := ref"
+            specs:
+              no_motor_near_robot: "!(conveyor.motor && robot.act == conveyor)"
+            """
+        )
     )
-    error = only(errors)
-    assert "no_motor_near_robot" in error.message
-    assert error.location is not None and error.location.line == 11
+    for command in ("show", "plan", "check"):
+        args = [str(SEQPLAN), command, str(path)] + (
+            ["--goal", "true"] if command == "plan" else []
+        )
+        result = subprocess.run(args, capture_output=True, text=True, check=False)
+        assert result.returncode == 2, (command, result.stdout)
+        assert result.stderr.splitlines()[0] == (
+            f"{path}:11:3: specs.no_motor_near_robot: no controlled transition can protect the"
+            " specification no_motor_near_robot: from the initial state the world alone can take"
+            " robot.reach into a state that violates it (conveyor.motor = true,"
+            " robot.act = conveyor)"
+        )
 
 
 # files that are not models -----------------------------------------------------------------

@@ -1,0 +1,57 @@
+"""Guard extraction time on the examples and the bolt-cell grid (median of a few runs).
+
+    .venv/bin/python benchmarks/guards_bench.py [--runs N]
+
+Prints a Markdown table for docs/performance.md: model size, extraction time, how many
+controlled transitions got an extra guard.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+from pathlib import Path
+
+from bolt_cell import bolt_cell
+
+from seqplan import Model, load_model
+from seqplan.backends.guards import extract_guards
+from seqplan.expr import TRUE
+from seqplan.model import TransitionKind
+
+ROOT = Path(__file__).resolve().parent.parent
+GRID = ((2, 3), (3, 4), (3, 6), (4, 6), (4, 8))
+
+
+def measure(name: str, model: Model, runs: int) -> str:
+    times = []
+    for _ in range(runs):
+        started = time.perf_counter()
+        supervisor = extract_guards(model)
+        times.append(time.perf_counter() - started)
+    guarded = sum(1 for g in supervisor.guards if g.extra != TRUE)
+    controlled = sum(1 for t in model.all_transitions if t.kind is TransitionKind.CONTROLLED)
+    return (
+        f"| {name} | {len(model.variables)} | {len(model.all_transitions)} |"
+        f" {len(model.all_specs)} | {statistics.median(times) * 1000:.0f} |"
+        f" {guarded} of {controlled} |"
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--runs", type=int, default=3)
+    args = parser.parse_args()
+    print("| model | variables | transitions | specifications | extraction ms | guarded |")
+    print("|---|---:|---:|---:|---:|---|")
+    for example in ("conveyor.yaml", "conveyor_robot.yaml"):
+        print(measure(f"examples/{example}", load_model(ROOT / "examples" / example), args.runs))
+    for robots, bolts in GRID:
+        model, _ = bolt_cell(robots, bolts)
+        print(measure(f"bolt cell {robots}×{bolts}", model, args.runs), flush=True)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
