@@ -56,9 +56,7 @@ class Supervisor:
         extra = {g.transition: g.extra for g in self.guards if g.extra != TRUE}
 
         def extend(t: Transition) -> Transition:
-            if t.name not in extra:
-                return t
-            return replace(t, guard=Binary("&&", t.guard, extra[t.name]))
+            return replace(t, extracted=extra[t.name]) if t.name in extra else t
 
         return replace(
             self.model,

@@ -33,6 +33,7 @@ from typing import Any
 
 from bolt_cell import bolt_cell, expected_shortest, goal_expr, size_of
 
+from seqplan.backends.guards import guarded
 from seqplan.domains import Value
 from seqplan.expr import Expr
 from seqplan.model import Model
@@ -137,8 +138,12 @@ class Result:
         return self.transitions >= TARGET_MIN_TRANSITIONS and self.specs >= TARGET_MIN_SPECS
 
 
-def _build(point: Point) -> tuple[Model, Expr, Result]:
+def _build(point: Point, guards: bool = True) -> tuple[Model, Expr, Result]:
+    """The point's model, with its extracted guards as the runtime plans with it (SEMANTICS
+    §6), unless `guards` is off."""
     model, text = bolt_cell(point.robots, point.bolts, point.home)
+    if guards:
+        model = guarded(model)
     size = size_of(model)
     result = Result(
         point=point.name,
@@ -209,8 +214,8 @@ def _state_after(initial: Mapping[str, Value], answer: PlanResult | None) -> tup
     return third, (steps[third - 1].state if third else initial)
 
 
-def run_point(point: Point, settings: Settings, optimal: bool) -> Result:
-    model, goal, result = _build(point)
+def run_point(point: Point, settings: Settings, optimal: bool, guards: bool = True) -> Result:
+    model, goal, result = _build(point, guards)
     try:
         from seqplan.backends.sat import SatPlanner
     except ImportError as error:
@@ -391,6 +396,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--sizes-only", action="store_true", help="model sizes, no planning")
     parser.add_argument("--no-optimal", action="store_true", help="skip optimal mode")
     parser.add_argument(
+        "--unguarded", action="store_true", help="plan on the models without extracted guards"
+    )
+    parser.add_argument(
         "--only", default="", help="comma-separated points of the grid (e.g. 3x6,4x6)"
     )
     parser.add_argument("--runs", type=int, help="override the number of timed runs")
@@ -419,7 +427,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     results = []
     for point in points:
         print(f"{point.name} …", file=sys.stderr, flush=True)
-        results.append(run_point(point, settings, optimal=not args.no_optimal))
+        results.append(
+            run_point(point, settings, optimal=not args.no_optimal, guards=not args.unguarded)
+        )
         done = results[-1]
         for what, error in (
             ("point", done.error),

@@ -27,6 +27,8 @@ step "Cancel with the product between the sensors: the motor must stop, or it ar
 step "The conveyor with a robot and a camera" $seqplan show examples/conveyor_robot.yaml
 step "Deliver the product to the bin, the shortest way (proven)" \
     $seqplan plan examples/conveyor_robot.yaml --goal 'product == bin' --optimal
+step "The guards the specifications give the controlled transitions" \
+    $seqplan guards examples/conveyor_robot.yaml
 expect 1 "Check the invariants: one holds, one is violated, with the run that breaks it" \
     $seqplan check examples/conveyor_robot.yaml
 step "The same conveyor built in Python equals the YAML one" \

@@ -66,12 +66,12 @@ def compile_transition(transition: Transition) -> CompiledTransition:
         (a.target, compile_expr(a.value)) for a in transition.actions if a.value is not None
     )
     free = tuple(a.target for a in transition.actions if a.value is None)
-    return CompiledTransition(transition, compile_expr(transition.guard), fixed, free)
+    return CompiledTransition(transition, compile_expr(transition.full_guard), fixed, free)
 
 
 def reads_of(transition: Transition) -> frozenset[str]:
     """Variables a transition's enabledness depends on: its guard, right-hand sides, targets."""
-    found = set(variables_of(transition.guard))
+    found = set(variables_of(transition.full_guard))
     for action in transition.actions:
         found.add(action.target)
         if action.value is not None:

@@ -293,6 +293,12 @@ class Unrolling:
             self._exactly_one(lits)
         for spec in self.system.specs:
             self._add([self.pred(spec.predicate, i)])
+        forbidden = self.system.model.forbidden
+        if forbidden is not None:
+            # guard extraction's forbidden states, once per state: equivalent to every
+            # controlled step's extracted guard (uncontrollable steps never lead into them
+            # from outside), and far smaller than encoding each guard in every step
+            self._add([-self.pred(forbidden, i)])
         urgent = self._new()
         for a in self.system.automatic:
             self._add([-self.enabled(a, i), urgent])
@@ -331,9 +337,6 @@ class Unrolling:
                     else:
                         self._add([-a, -lit])
             self._add([-a, *(self._differs(x, i) for x in t.transition.writes)])
-            forbidden = system.model.forbidden
-            if forbidden is not None and t.free and t.kind is TransitionKind.CONTROLLED:
-                self._add([-a, -self.pred(forbidden, i + 1)])  # a free choice stays allowed
         for name, domain in system.domains.items():
             movers = [acts[w] for w in self.writers[name]]
             for v in _frame_values(domain):
