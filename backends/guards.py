@@ -56,7 +56,9 @@ class Supervisor:
         extra = {g.transition: g.extra for g in self.guards if g.extra != TRUE}
 
         def extend(t: Transition) -> Transition:
-            return replace(t, extracted=extra[t.name]) if t.name in extra else t
+            if t.kind is not TransitionKind.CONTROLLED:
+                return t
+            return replace(t, extracted=extra.get(t.name))  # None: nothing (any more)
 
         return replace(
             self.model,
@@ -143,8 +145,13 @@ def _check_initial(model: Model, enc: Encoding, bad: Function) -> None:
     if not _holds(enc, bad, state):
         return
     if enc.valid & ~bad == enc.bdd.false:
-        message = "the specifications together forbid every state"
-        raise ModelErrors.single(message, model.all_specs[0].location, "specs")
+        listed = ", ".join(s.name for s in model.all_specs)
+        message = (
+            f"the specifications ({listed}) forbid every state: from each, the world alone can"
+            " reach a violation"
+        )
+        first = model.all_specs[0]
+        raise ModelErrors.single(message, first.location, _spec_path(first))
     path, end = _witness(model, state)
     spec = next(s for s in model.all_specs if not holds(s.predicate, end))
     steps = ", ".join(path) if path else "nothing"

@@ -162,7 +162,11 @@ def test_specifications_the_world_always_breaks_forbid_every_state() -> None:
     with pytest.raises(ModelErrors) as raised:
         extract_guards(b.build())
     (error,) = raised.value.errors
-    assert error.message == "the specifications together forbid every state"
+    assert error.message == (
+        "the specifications (r.low) forbid every state: from each, the world alone can reach"
+        " a violation"
+    )
+    assert error.path == "resources.r.specs.low"
 
 
 def test_guarded_plans_and_runs_never_enter_a_forbidden_state() -> None:
@@ -240,3 +244,13 @@ def test_adding_a_specification_extracts_new_guards() -> None:
     assert all(holds(after["robot.close"], s) == holds(still, s) for s in all_states(stricter))
     with pytest.raises(ModelErrors, match="duplicate specification"):
         add_spec(stricter, "no_grip_moving", "true")
+
+
+def test_from_a_forbidden_state_a_plan_leads_out_one_step_at_a_time() -> None:
+    safe = guarded(worked_example())
+    start = {**safe.initial_state(), "conveyor.motor": True, "robot.ref": "conveyor"}
+    assert holds(safe.forbidden, start)  # the robot is headed for the running belt
+    goal = resolve_predicate(safe, "!conveyor.motor")
+    for mode in (Mode.FAST, Mode.OPTIMAL):
+        result = SatPlanner(safe).plan(PlanningProblem(start, goal, mode=mode))
+        assert result.plan is not None and result.plan.transitions == ("conveyor.stop",)

@@ -293,12 +293,7 @@ class Unrolling:
             self._exactly_one(lits)
         for spec in self.system.specs:
             self._add([self.pred(spec.predicate, i)])
-        forbidden = self.system.model.forbidden
-        if forbidden is not None:
-            # guard extraction's forbidden states, once per state: equivalent to every
-            # controlled step's extracted guard (uncontrollable steps never lead into them
-            # from outside), and far smaller than encoding each guard in every step
-            self._add([-self.pred(forbidden, i)])
+
         urgent = self._new()
         for a in self.system.automatic:
             self._add([-self.enabled(a, i), urgent])
@@ -346,6 +341,7 @@ class Unrolling:
                     self._add([*movers, before, -after])
         for name, switch in self._frozen.items():
             self._freeze_step(name, switch, i)
+        self._stay_allowed(i, acts)
         urgent = self._urgent[i]
         others = [
             acts[t.name] for t in system.transitions if t.kind is not TransitionKind.AUTOMATIC
@@ -371,6 +367,22 @@ class Unrolling:
                 # round may have caused it, and the linearization puts that one last
                 next_urgent = self._urgent[i + 1]
                 self._at_most_one([acts[n] for n in self.triggers], [-busy, -next_urgent])
+
+    def _stay_allowed(self, i: int, acts: dict[str, int]) -> None:
+        """Guard extraction's forbidden states, stated once per step instead of encoding every
+        extracted guard in every step: a step ends in a forbidden state only if it started in
+        one and took no controlled transition (from an allowed state the world never leads
+        into one). Out of a forbidden state (a recovery), one transition at a time."""
+        forbidden = self.system.model.forbidden
+        if forbidden is None:
+            return
+        before, after = self.pred(forbidden, i), self.pred(forbidden, i + 1)
+        self._add([-after, before])
+        for t in self.system.transitions:
+            if t.kind is TransitionKind.CONTROLLED:
+                self._add([-after, -acts[t.name]])
+        if self.parallel:
+            self._at_most_one(list(acts.values()), [-before])
 
     def _differs(self, name: str, i: int) -> int:
         domain = self.system.domains[name]
