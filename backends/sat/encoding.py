@@ -42,9 +42,13 @@ _ORDER: dict[str, Callable[[int, int], bool]] = {
 class Unrolling:
     """States 0..n and the steps between them, as clauses on one incremental solver."""
 
-    def __init__(self, system: System, *, parallel: bool, solver: str = "glucose4") -> None:
+    def __init__(
+        self, system: System, *, parallel: bool, solver: str = "glucose4", recovery: bool = False
+    ) -> None:
         self.system = system
         self.parallel = parallel
+        self.recovery = recovery
+        """Whether start states may be forbidden (a recovery, or a check from any state)."""
         self.top = 0
         self.solver = Solver(name=solver)
         self.true = self._new()
@@ -294,6 +298,12 @@ class Unrolling:
         for spec in self.system.specs:
             self._add([self.pred(spec.predicate, i)])
 
+        forbidden = self.system.model.forbidden
+        if forbidden is not None and not self.recovery:
+            # guard extraction's forbidden states, once per state, as a unit clause the solver
+            # simplifies with: equivalent to every controlled step's extracted guard, since
+            # from an allowed state the world never leads into a forbidden one
+            self._add([-self.pred(forbidden, i)])
         urgent = self._new()
         for a in self.system.automatic:
             self._add([-self.enabled(a, i), urgent])
@@ -369,12 +379,11 @@ class Unrolling:
                 self._at_most_one([acts[n] for n in self.triggers], [-busy, -next_urgent])
 
     def _stay_allowed(self, i: int, acts: dict[str, int]) -> None:
-        """Guard extraction's forbidden states, stated once per step instead of encoding every
-        extracted guard in every step: a step ends in a forbidden state only if it started in
-        one and took no controlled transition (from an allowed state the world never leads
-        into one). Out of a forbidden state (a recovery), one transition at a time."""
+        """In a recovery unrolling (the start may be forbidden): a step ends in a forbidden
+        state only if it started in one and took no controlled transition, which is what the
+        extracted guards say; out of a forbidden state, one transition at a time."""
         forbidden = self.system.model.forbidden
-        if forbidden is None:
+        if forbidden is None or not self.recovery:
             return
         before, after = self.pred(forbidden, i), self.pred(forbidden, i + 1)
         self._add([-after, before])
@@ -460,7 +469,8 @@ class Unrolling:
 
     def initial(self, state: Mapping[str, Value]) -> list[int]:
         self.ensure(0)
-        return [self.lit(name, value, 0) for name, value in state.items()]
+        start = [self.lit(name, value, 0) for name, value in state.items()]
+        return start
 
     def switches(self, disabled: frozenset[str]) -> list[int]:
         return [-s if name in disabled else s for name, s in self.switch.items()]

@@ -31,15 +31,24 @@ class SatChecker:
     def __init__(self, model: Model, *, solver: str = "glucose4") -> None:
         self.model = model
         self.system = System(model, spontaneous=True)  # the world may do anything
-        self.unrolling = Unrolling(self.system, parallel=False, solver=solver)
-        self._distinct: dict[tuple[int, int], int] = {}
+        self._solver = solver
+        self._unrollings: dict[bool, Unrolling] = {}
+        self._distinct: dict[tuple[bool, int, int], int] = {}
+
+    def unrolling(self, from_any: bool) -> Unrolling:
+        """From any state, forbidden ones included: the recovery encoding (SEMANTICS §6)."""
+        found = self._unrollings.get(from_any)
+        if found is None:
+            found = Unrolling(self.system, parallel=False, solver=self._solver, recovery=from_any)
+            self._unrollings[from_any] = found
+        return found
 
     def check_invariant(
         self, invariant: Expr, *, from_any: bool = False, max_depth: int = 30, budget: float = 10.0
     ) -> CheckResult:
         started = time.monotonic()
         deadline = started + budget
-        u = self.unrolling
+        u = self.unrolling(from_any)
         u.solver.clear_interrupt()
         timer = threading.Timer(budget, u.solver.interrupt)
         timer.start()
@@ -56,11 +65,11 @@ class SatChecker:
                         Verdict.UNKNOWN, time.monotonic() - started, k - 1, None, "bmc"
                     )
                 if answer:
-                    trace = self._trace(k)
+                    trace = self._trace(u, k)
                     return CheckResult(
                         Verdict.VIOLATED, time.monotonic() - started, k, trace, "bmc"
                     )
-                step = [*switches, bad, *self._loop_free(k)]
+                step = [*switches, bad, *self._loop_free(u, k)]
                 step += [u.pred(invariant, i) for i in range(k)]
                 answer = u.solve_until(step, deadline)
                 if answer is None:
@@ -74,15 +83,15 @@ class SatChecker:
             timer.cancel()
             u.solver.clear_interrupt()
 
-    def _loop_free(self, k: int) -> list[int]:
+    def _loop_free(self, u: Unrolling, k: int) -> list[int]:
         """Assumptions that states 0..k are pairwise different."""
-        return [self._different(i, j) for i, j in itertools.combinations(range(k + 1), 2)]
+        return [self._different(u, i, j) for i, j in itertools.combinations(range(k + 1), 2)]
 
-    def _different(self, i: int, j: int) -> int:
-        found = self._distinct.get((i, j))
+    def _different(self, u: Unrolling, i: int, j: int) -> int:
+        key = (u.recovery, i, j)
+        found = self._distinct.get(key)
         if found is not None:
             return found
-        u = self.unrolling
         differs = []
         for name, domain in self.system.domains.items():
             if isinstance(domain, BoolDomain):
@@ -91,11 +100,10 @@ class SatChecker:
                 differs += [
                     u._and([u.lit(name, v, i), -u.lit(name, v, j)]) for v in domain.values()
                 ]
-        found = self._distinct[(i, j)] = u._or(differs)
+        found = self._distinct[key] = u._or(differs)
         return found
 
-    def _trace(self, k: int) -> Plan:
-        u = self.unrolling
+    def _trace(self, u: Unrolling, k: int) -> Plan:
         true = set(u.solver.get_model())
         steps = []
         for i in range(k):

@@ -50,15 +50,19 @@ class SatPlanner:
         self.model = model
         self.system = System(model)
         self._solver = solver
-        self._unrollings: dict[Mode, Unrolling] = {}
+        self._unrollings: dict[tuple[Mode, bool], Unrolling] = {}
         self._cancelled = threading.Event()
         self._active: Unrolling | None = None
 
-    def unrolling(self, mode: Mode) -> Unrolling:
-        found = self._unrollings.get(mode)
+    def unrolling(self, mode: Mode, recovery: bool = False) -> Unrolling:
+        """The encoding for a mode; `recovery` for start states guard extraction forbids."""
+        found = self._unrollings.get((mode, recovery))
         if found is None:
-            found = Unrolling(self.system, parallel=mode is Mode.FAST, solver=self._solver)
-            self._unrollings[mode] = found
+            parallel = mode is Mode.FAST
+            found = Unrolling(
+                self.system, parallel=parallel, solver=self._solver, recovery=recovery
+            )
+            self._unrollings[(mode, recovery)] = found
         return found
 
     def cancel(self) -> None:
@@ -77,7 +81,10 @@ class SatPlanner:
         empty = replay(self.system, problem, [])
         if empty.ok:
             return self._found(problem, [], 0, started, proven=True)
-        unrolling = self.unrolling(problem.mode)
+        forbidden = self.system.forbidden
+        unrolling = self.unrolling(
+            problem.mode, recovery=forbidden is not None and bool(forbidden(problem.initial))
+        )
         unrolling.solver.clear_interrupt()  # one that came after the last call returned
         self._active = unrolling
         timer = threading.Timer(max(0.0, deadline - time.monotonic()), unrolling.solver.interrupt)
