@@ -78,9 +78,6 @@ class RunnerState:
         """The failed effects, to switch off in the next planning problem."""
         return frozenset(f.name for f in self.failed)
 
-    def in_progress_named(self, name: str) -> EffectInProgress | None:
-        return next((e for e in self.in_progress if e.name == name), None)
-
 
 def initial_runner_state(system: System, state: State | None = None) -> RunnerState:
     """A runner with no plan, in `state` (default: the model's initial state)."""

@@ -42,10 +42,6 @@ class TransitionKind(Enum):
     MAINTENANCE = "maintenance"
     """What an operator can do by hand; only used when planning a recovery."""
 
-    @property
-    def controllable(self) -> bool:
-        return self in (TransitionKind.CONTROLLED, TransitionKind.MAINTENANCE)
-
 
 SECTION_OF_KIND = {
     TransitionKind.CONTROLLED: "controlled",

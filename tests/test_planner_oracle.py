@@ -56,10 +56,10 @@ def test_sat_planner_agrees_with_breadth_first_search(case: tuple[Model, Plannin
 
 
 def test_the_generated_problems_mean_something() -> None:
-    """Printed with -s: the plan lengths the agreement test saw (it must run first)."""
+    """Printed with -s: the plan lengths the agreement test saw."""
+    if not LENGTHS:  # run alone: run the agreement test first, it counts the lengths
+        test_sat_planner_agrees_with_breadth_first_search()
     total = sum(LENGTHS.values())
-    if total == 0:  # run alone
-        return
     print("oracle plan lengths:", dict(sorted(LENGTHS.items())))
     long_plans = sum(n for length, n in LENGTHS.items() if length != "none" and int(length) >= 3)
     assert LENGTHS["none"] >= total * 0.05
