@@ -5,6 +5,12 @@
 # source file needs a reinstall, an edited one does not. The install stamp
 # therefore carries a hash of pyproject.toml and of the sorted list of source
 # files, and `make setup` reinstalls only when that hash changes.
+#
+# pynusmv (NuSMV as a library) and the NuSMV executable come from
+# scripts/install_nusmv.sh, which builds them once per machine into a cache
+# outside the repo (~/.cache/seqplan/nusmv, or $SEQPLAN_CACHE) and otherwise
+# installs from it in seconds. Its stamp carries a hash of the script, so a
+# change to the script reruns it; `make nusmv` reruns it anyway.
 
 SHELL := /bin/bash
 .SHELLFLAGS := -euo pipefail -c
@@ -19,16 +25,29 @@ SRC_HASH := $(shell { cat pyproject.toml; \
 	find $(SRC_DIRS) -type f ! -path '*/__pycache__/*' ! -name '*.py[co]' 2>/dev/null \
 	| LC_ALL=C sort; } | sha256sum | cut -c1-16)
 STAMP := $(VENV)/.installed-$(SRC_HASH)
+NUSMV_HASH := $(shell sha256sum scripts/install_nusmv.sh | cut -c1-16)
+NUSMV_STAMP := $(VENV)/.nusmv-$(NUSMV_HASH)
 
-.PHONY: setup test lint typecheck demo clean
+.PHONY: setup test lint typecheck demo clean nusmv
 
-setup: $(STAMP)
+setup: $(NUSMV_STAMP) $(STAMP)
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade pip
 
-$(STAMP): | $(BIN)/python
+# pynusmv goes in first, so the project's install finds it there.
+$(NUSMV_STAMP): | $(BIN)/python
+	rm -f $(VENV)/.nusmv-*
+	bash scripts/install_nusmv.sh $(VENV)
+	touch $@
+
+nusmv: | $(BIN)/python
+	rm -f $(VENV)/.nusmv-*
+	bash scripts/install_nusmv.sh $(VENV)
+	touch $(NUSMV_STAMP)
+
+$(STAMP): | $(BIN)/python $(NUSMV_STAMP)
 	rm -f $(VENV)/.installed-*
 	$(BIN)/python -m pip install -q -e '.[dev]' --config-settings editable_mode=strict
 	touch $@

@@ -45,9 +45,14 @@ class CheckResult:
     bound: int
     """The depth up to which no counterexample exists (for `holds`: the induction depth)."""
     trace: Plan | None = None
-    """For `violated`: a path from a start state into a state where the invariant fails."""
+    """For `violated`: a counterexample from a start state (for an invariant, into a state
+    where it fails); for `holds`, possibly a witness (see `witness`)."""
     method: str = ""
-    """How the verdict was reached: `bmc`, `k-induction`, ..."""
+    """How the verdict was reached: `bmc`, `k-induction`, `bdd`, ..."""
+    loop_start: int | None = None
+    """For an infinite counterexample (a lasso): the state the trace's last state repeats."""
+    witness: bool = False
+    """The trace shows why the property holds (an existential CTL formula), not a failure."""
 
 
 class InvariantChecker(Protocol):

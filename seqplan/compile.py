@@ -43,9 +43,16 @@ from seqplan.model import (
     Variant,
     VarKind,
 )
-from seqplan.parser import ExprSyntaxError, parse_actions, parse_predicate, parse_transition
+from seqplan.parser import (
+    ExprSyntaxError,
+    parse_actions,
+    parse_predicate,
+    parse_temporal,
+    parse_transition,
+)
 from seqplan.resolve import Resolver, Scope
 from seqplan.semantics import evaluate
+from seqplan.temporal import Formula, logic_errors, map_predicates
 
 NAME_PATTERN = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 RESERVED_NAMES = frozenset({"true", "false", "null", "bool", "op", "intention"})
@@ -485,6 +492,7 @@ class _Compiler:
         ok = self.valid_name(draft.name, draft.path, "property")
         ok = ok and self.unique("property", draft.name.name, draft.name.location, draft.path)
         predicate = None
+        formula = None
         if draft.kind is PropertyKind.INVAR:
             predicate = self.predicate(draft.text, draft.path, Scope(), "the invariant")
             ok = ok and predicate is not None
@@ -493,6 +501,9 @@ class _Compiler:
                 f"empty {draft.kind.value.upper()} formula", draft.text.location, draft.path
             )
             ok = False
+        else:
+            formula = self.temporal(draft)
+            ok = ok and formula is not None
         if not ok:
             return None
         return Property(
@@ -500,10 +511,31 @@ class _Compiler:
             kind=draft.kind,
             text=draft.text.text.strip(),
             predicate=predicate,
+            formula=formula,
             from_any=draft.from_any,
             doc=draft.doc,
             location=draft.name.location,
         )
+
+    def temporal(self, draft: DraftProperty) -> Formula | None:
+        """A CTL or LTL formula: parsed, only its logic's operators, predicates resolved."""
+        parsed = self.syntax(draft.text, draft.path, parse_temporal)
+        if parsed is None:
+            return None
+        wrong = logic_errors(parsed, draft.kind.value)
+        for message, span in wrong:
+            self.sink.add(message, draft.text.locate(span), draft.path)
+        failed = False
+
+        def resolve(predicate: Expr) -> Expr:
+            nonlocal failed
+            what = f"the {draft.kind.value.upper()} formula"
+            resolved = self.resolver.predicate(predicate, draft.text, draft.path, Scope(), what)
+            failed = failed or resolved is None
+            return predicate if resolved is None else resolved
+
+        formula = map_predicates(parsed, resolve)
+        return None if failed or wrong else formula
 
     # the whole model ---------------------------------------------------------------------
 

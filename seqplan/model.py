@@ -15,6 +15,7 @@ from functools import cached_property
 from seqplan.domains import Domain, Value
 from seqplan.errors import Location
 from seqplan.expr import Action, Binary, Expr
+from seqplan.temporal import Formula
 
 
 class VarKind(Enum):
@@ -195,13 +196,15 @@ class PropertyKind(Enum):
 
 @dataclass(frozen=True)
 class Property:
-    """A verification property; CTL and LTL are kept as text until their checker parses them."""
+    """A verification property: an invariant, or a CTL or LTL formula (`text` as written)."""
 
     name: str
     kind: PropertyKind
     text: str
     predicate: Expr | None = None
     """The parsed invariant, for `invar` properties."""
+    formula: Formula | None = None
+    """The parsed formula, for `ctl` and `ltl` properties."""
     from_any: bool = False
     """Check from every state instead of the initial one."""
     doc: str = ""

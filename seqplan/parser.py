@@ -17,8 +17,9 @@ from lark import Lark, Token, Transformer, v_args
 
 from seqplan.domains import BoolDomain, Domain, EnumDomain, RangeDomain, Value
 from seqplan.expr import TRUE, Action, Binary, Const, Expr, Name, Not, Span
+from seqplan.temporal import FNot, Formula, Unary, Until, connect
 
-StartRule = Literal["predicate", "transition", "actions", "declaration"]
+StartRule = Literal["predicate", "transition", "actions", "declaration", "temporal"]
 
 _FRIENDLY = {
     "COMPARE": "a comparison (==, !=, <, <=, >, >=)",
@@ -29,6 +30,9 @@ _FRIENDLY = {
     "SLASH": "'/'",
     "FREE": "'?'",
     "$END": "the end of the expression",
+    "TEMPORAL_UNARY": "a temporal operator (AG, EF, G, F, ...)",
+    "QUANTIFIER": "'A [' or 'E ['",
+    "UNTIL": "'U' or 'R'",
 }
 
 _HINTS = {
@@ -80,7 +84,7 @@ def _parser() -> Lark:
     grammar = resources.files("seqplan").joinpath("grammar.lark").read_text()
     return Lark(
         grammar,
-        start=["predicate", "transition", "actions", "declaration"],
+        start=["predicate", "transition", "actions", "declaration", "temporal"],
         parser="lalr",
         propagate_positions=True,
         maybe_placeholders=True,
@@ -137,6 +141,48 @@ class _ToAst(Transformer[Token, object]):
 
     def false(self, meta: lark.tree.Meta, c: list[Token]) -> Expr:
         return Const(False, _span(meta))
+
+    def t_implies(self, meta: lark.tree.Meta, c: list[Formula]) -> Formula:
+        return connect("->", c[0], c[1], _span(meta))
+
+    def t_iff(self, meta: lark.tree.Meta, c: list[Formula]) -> Formula:
+        return connect("<->", c[0], c[1], _span(meta))
+
+    def t_disj(self, meta: lark.tree.Meta, c: list[Formula]) -> Formula:
+        return connect("||", c[0], c[1], _span(meta))
+
+    def t_conj(self, meta: lark.tree.Meta, c: list[Formula]) -> Formula:
+        return connect("&&", c[0], c[1], _span(meta))
+
+    def t_not(self, meta: lark.tree.Meta, c: list[Formula]) -> Formula:
+        operand = c[0]
+        if isinstance(operand, Const | Name | Not | Binary):
+            return Not(operand, _span(meta))
+        return FNot(operand, _span(meta))
+
+    def t_unary_op(self, meta: lark.tree.Meta, c: list[object]) -> Formula:
+        op, operand = c
+        assert isinstance(op, Token)
+        return Unary(str(op), cast(Formula, operand), _span(meta), _token_span(op))
+
+    def t_until(self, meta: lark.tree.Meta, c: list[object]) -> Formula:
+        left, op, right = c
+        assert isinstance(op, Token)
+        return Until(
+            None, str(op), cast(Formula, left), cast(Formula, right), _span(meta), _token_span(op)
+        )
+
+    def t_path_until(self, meta: lark.tree.Meta, c: list[object]) -> Formula:
+        quantifier, left, op, right = c
+        assert isinstance(quantifier, Token) and isinstance(op, Token)
+        return Until(
+            str(quantifier),
+            str(op),
+            cast(Formula, left),
+            cast(Formula, right),
+            _span(meta),
+            _token_span(op),
+        )
 
     def transition(self, meta: lark.tree.Meta, c: list[object]) -> ParsedTransition:
         guard, _slash, actions = c
@@ -274,3 +320,8 @@ def parse_declaration(text: str) -> Declaration:
     result = _parse(text, "declaration")
     assert isinstance(result, Declaration)
     return result
+
+
+def parse_temporal(text: str) -> Formula:
+    """A CTL or LTL formula (which operators a logic allows: `seqplan.temporal.logic_errors`)."""
+    return cast(Formula, _parse(text, "temporal"))

@@ -316,8 +316,9 @@ def models(draw: st.DrawFn) -> GeneratedModel:
                 from_any=draw(st.booleans()),
             )
         else:
+            always = "AG" if kind == "ctl" else "G"
             builder.verify(
-                f"prop{index}", **{kind: f"AG {format_expr(draw(predicates(all_vars, 1)))}"}
+                f"prop{index}", **{kind: f"{always} {format_expr(draw(predicates(all_vars, 1)))}"}
             )  # type: ignore[arg-type]
     for _ in range(draw(st.integers(0, 2))):
         builder.fairness(format_expr(draw(predicates(all_vars, 1))))

@@ -183,21 +183,30 @@ def test_plan_bad_goal_and_start_values_exit_2() -> None:
     assert result.stderr.rstrip().endswith("2 errors")
 
 
-def test_check_invariants_with_a_readable_counterexample() -> None:
+def test_check_every_property_with_a_readable_counterexample() -> None:
     result = run("check", "examples/conveyor_robot.yaml")
     assert result.returncode == 1  # not_home_loaded is violated
     out = result.stdout
-    verdicts = {
-        line.split("│")[0].strip(): line.split("│")[2].strip()
+    rows = {
+        line.split("│")[0].strip(): [cell.strip() for cell in line.split("│")[1:]]
         for line in out.splitlines()
-        if "│" in line and "invar" in line
+        if "│" in line and line.split("│")[1].strip() in ("ctl", "ltl", "invar")
     }
-    assert verdicts == {"never_both": "holds", "not_home_loaded": "violated"}
+    verdicts = {name: row[1] for name, row in rows.items()}
+    assert verdicts == {
+        "motor_safe": "holds",
+        "delivers": "holds",
+        "settles": "holds",
+        "never_both": "holds",
+        "not_home_loaded": "violated",
+    }
+    backends = {name: row[3].split()[0] for name, row in rows.items()}
+    assert backends["motor_safe"] == backends["settles"] == "nusmv"  # auto: NuSMV for CTL/LTL
+    assert backends["not_home_loaded"] == "sat"  # and SAT for invariants
     assert (
         "not_home_loaded is violated: !(robot.holding && robot.act == home) fails in the last state"
         in out
     )
-    assert "skipped" in out  # CTL and LTL wait for the NuSMV backend
     data = json.loads(
         run(
             "check", "examples/conveyor_robot.yaml", "--property", "not_home_loaded", "--json"
@@ -218,5 +227,10 @@ def test_check_unknown_or_unsupported_property_exits_2() -> None:
         "check", "examples/conveyor_robot.yaml", "--property", "motor_safe", "--property", "nope"
     )
     assert result.returncode == 2
-    assert "property 'motor_safe' is CTL" in result.stderr
     assert "unknown property 'nope'" in result.stderr
+    sat = run(
+        "check", "examples/conveyor_robot.yaml", "--property", "motor_safe", "--backend", "sat"
+    )
+    assert sat.returncode == 2
+    assert "the SAT backend checks invariants only, and motor_safe is CTL" in sat.stderr
+    assert "Traceback" not in sat.stderr

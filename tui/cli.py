@@ -18,7 +18,12 @@ import click
 
 from seqplan import __name__ as _package
 from seqplan.backends.guards import extract_guards, guarded
+from seqplan.backends.nusmv.executable import ExecutablePlanner
+from seqplan.backends.nusmv.planner import NusmvPlanner
+from seqplan.backends.nusmv.process import BackendError, NusmvUserError
+from seqplan.backends.protocol import Planner
 from seqplan.backends.sat import SatPlanner
+from seqplan.backends.smv.generate import check_model, plan_model
 from seqplan.describe import describe_model
 from seqplan.domains import Value
 from seqplan.errors import ModelError, ModelErrors
@@ -26,11 +31,13 @@ from seqplan.loader import load_model
 from seqplan.model import Model
 from seqplan.planning import Mode, PlanningProblem, PlanStatus
 from seqplan.query import parse_assignment, resolve_predicate
-from seqplan.tui.checks import check_properties, render_checks, select_properties
+from seqplan.tui.checks import BACKENDS, Checks, render_checks, select_properties
 from seqplan.tui.guard_tables import render_guards, supervisor_json
 from seqplan.tui.plans import render_plan
 from seqplan.tui.show import render_model
 from seqplan.tui.tables import result_json
+
+PLANNERS = ("sat", "nusmv", "nuxmv")
 
 EXIT_OK = 0
 EXIT_NEGATIVE = 1
@@ -50,6 +57,13 @@ def reports_bad_input(command: F) -> F:
             click.echo(errors.render(), err=True)
             count = len(errors)
             click.echo(f"{count} error{'s' if count != 1 else ''}", err=True)
+            sys.exit(EXIT_BAD_INPUT)
+        except NusmvUserError as error:
+            click.echo(f"NuSMV rejected the model seqplan generated: {error.message}", err=True)
+            click.echo("This is a bug in seqplan's SMV generation; please report it.", err=True)
+            sys.exit(EXIT_BAD_INPUT)
+        except BackendError as error:
+            click.echo(f"error: {error}", err=True)
             sys.exit(EXIT_BAD_INPUT)
 
     return wrapper  # type: ignore[return-value]
@@ -113,6 +127,13 @@ def _start_state(model: Model, assignments: tuple[str, ...]) -> dict[str, Value]
 @click.option("--max-steps", type=click.IntRange(min=0), help="Bound (default: the model's).")
 @click.option("--optimal", is_flag=True, help="The fewest transitions, proven.")
 @click.option("--budget", type=click.FloatRange(min=0, min_open=True), help="Seconds to search.")
+@click.option(
+    "--backend",
+    type=click.Choice(PLANNERS),
+    default="sat",
+    show_default=True,
+    help="sat: python-sat; nusmv: NuSMV's BMC via pynusmv; nuxmv: a nuXmv/NuSMV executable.",
+)
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
 @UNGUARDED
 @reports_bad_input
@@ -123,11 +144,39 @@ def plan(
     max_steps: int | None,
     optimal: bool,
     budget: float | None,
+    backend: str,
     as_json: bool,
     unguarded: bool,
 ) -> None:
-    """Plan from the initial state (or --from values) to a stable --goal."""
+    """Plan from the initial state (or --from values) to a stable --goal.
+
+    The NuSMV backends always find a shortest plan (BMC, one transition per step)."""
     loaded = _load(model, guards=not unguarded)
+    problem = _problem(loaded, goal_text, assignments, max_steps, budget, optimal)
+    result = _planner(loaded, backend).plan(problem)
+    if as_json:
+        click.echo(json.dumps(result_json(result), indent=2))
+    else:
+        render_plan(result, goal_text)
+    sys.exit(EXIT_OK if result.status is PlanStatus.FOUND else EXIT_NEGATIVE)
+
+
+def _planner(model: Model, backend: str) -> Planner:
+    if backend == "nusmv":
+        return NusmvPlanner(model)
+    if backend == "nuxmv":
+        return ExecutablePlanner(model)
+    return SatPlanner(model)
+
+
+def _problem(
+    loaded: Model,
+    goal_text: str,
+    assignments: tuple[str, ...],
+    max_steps: int | None,
+    budget: float | None,
+    optimal: bool,
+) -> PlanningProblem:
     errors: list[ModelError] = []
     try:
         goal = resolve_predicate(loaded, goal_text, "--goal")
@@ -139,24 +188,35 @@ def plan(
         errors += error.errors
     if errors:
         raise ModelErrors(errors)
-    problem = PlanningProblem(
+    return PlanningProblem(
         initial=start,
         goal=goal,
         max_steps=max_steps if max_steps is not None else loaded.defaults.max_steps,
         budget=budget if budget is not None else loaded.defaults.plan_budget,
         mode=Mode.OPTIMAL if optimal else Mode.FAST,
     )
-    result = SatPlanner(loaded).plan(problem)
-    if as_json:
-        click.echo(json.dumps(result_json(result), indent=2))
-    else:
-        render_plan(result, goal_text)
-    sys.exit(EXIT_OK if result.status is PlanStatus.FOUND else EXIT_NEGATIVE)
 
 
 @cli.command()
 @click.argument("model", type=click.Path(dir_okay=False))
 @click.option("--property", "names", multiple=True, help="Check only this property (repeatable).")
+@click.option(
+    "--backend",
+    type=click.Choice(BACKENDS),
+    default="auto",
+    show_default=True,
+    help="auto: SAT for invariants, NuSMV for CTL and LTL; sat: invariants only;"
+    " nusmv: pynusmv; nuxmv: a nuXmv or NuSMV executable on PATH.",
+)
+@click.option(
+    "--engine",
+    type=click.Choice(("bdd", "bmc")),
+    default="bdd",
+    show_default=True,
+    help="For LTL with NuSMV: BDDs (proofs), or BMC (counterexamples up to --depth).",
+)
+@click.option("--operations", is_flag=True, help="Check that every operation can be completed.")
+@click.option("--deadlock", is_flag=True, help="Look for reachable states where nothing happens.")
 @click.option(
     "--depth", type=click.IntRange(min=0), help="Deepest path to search (default: max_steps)."
 )
@@ -173,23 +233,76 @@ def plan(
 def check(
     model: str,
     names: tuple[str, ...],
+    backend: str,
+    engine: str,
+    operations: bool,
+    deadlock: bool,
     depth: int | None,
     budget: float,
     as_json: bool,
     unguarded: bool,
 ) -> None:
-    """Prove or refute the model's `verify` properties (invariants, with the SAT backend)."""
+    """Prove or refute the model's `verify` properties (CTL, LTL, invariants).
+
+    Checks are open-loop: every transition may happen in any order. With --operations or
+    --deadlock, only those checks run, and the properties named with --property."""
     loaded = _load(model, guards=not unguarded)
-    chosen = select_properties(loaded, names)
-    outcomes = check_properties(
-        loaded, chosen, depth if depth is not None else loaded.defaults.max_steps, budget
+    chosen = select_properties(loaded, names, operations=operations, deadlock=deadlock)
+    checks = Checks(
+        loaded,
+        backend=backend,
+        engine=engine,
+        depth=depth if depth is not None else loaded.defaults.max_steps,
+        budget=budget,
     )
+    try:
+        outcomes = checks.run(chosen)
+    finally:
+        checks.close()
     if as_json:
         click.echo(json.dumps([o.as_json() for o in outcomes], indent=2))
     else:
         render_checks(outcomes)
     negative = any(o.verdict in ("violated", "unknown") for o in outcomes)
     sys.exit(EXIT_NEGATIVE if negative else EXIT_OK)
+
+
+@cli.command()
+@click.argument("model", type=click.Path(dir_okay=False))
+@click.option("--goal", "goal_text", help="Write the planning problem for this goal.")
+@click.option(
+    "--from", "assignments", multiple=True, metavar="NAME=VALUE", help="Start value (repeatable)."
+)
+@click.option("--max-steps", type=click.IntRange(min=0), help="Bound (default: the model's).")
+@click.option("--from-any", is_flag=True, help="Checking model: start from any state.")
+@click.option("-o", "--output", type=click.Path(dir_okay=False), help="Write to this file.")
+@UNGUARDED
+@reports_bad_input
+def smv(
+    model: str,
+    goal_text: str | None,
+    assignments: tuple[str, ...],
+    max_steps: int | None,
+    from_any: bool,
+    output: str | None,
+    unguarded: bool,
+) -> None:
+    """Write the model as SMV for NuSMV or nuXmv: with its `verify` properties, or with
+    --goal the planning problem (a counterexample to `plan` is a plan)."""
+    loaded = _load(model, guards=not unguarded)
+    if goal_text is None:
+        if assignments:
+            raise ModelErrors([ModelError("--from needs --goal", None, "--from")])
+        props = [p for p in loaded.properties if p.from_any == from_any]
+        text = check_model(loaded, props, from_any=from_any).text
+    else:
+        text = plan_model(
+            loaded, _problem(loaded, goal_text, assignments, max_steps, None, True)
+        ).text
+    if output is None:
+        click.echo(text, nl=False)
+    else:
+        Path(output).write_text(text)
 
 
 @cli.command()

@@ -1,0 +1,263 @@
+"""A `NuSMV` or `nuXmv` executable as a backend (`--backend nuxmv`), for users who have one.
+
+The same SMV text as the pynusmv backend, run by the executable with a command script, one
+process per question (a budget is a kill). Verdicts are read from the lines NuSMV prints
+(`-- specification ... is true`), paths from its XML trace plugin (`show_traces -p 4`), so
+nuXmv's engines answer in the same terms as everything else.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+import xml.etree.ElementTree as ElementTree
+from dataclasses import dataclass
+from pathlib import Path
+
+from seqplan.backends.nusmv.process import BackendError
+from seqplan.backends.nusmv.traces import RawStep, close_loop, to_lasso
+from seqplan.backends.protocol import CheckResult, Verdict
+from seqplan.backends.smv.generate import SmvModel, check_model, plan_model
+from seqplan.model import Model, Property, PropertyKind
+from seqplan.planning import (
+    Plan,
+    PlanningProblem,
+    PlanResult,
+    PlanStats,
+    PlanStatus,
+    dependencies,
+    replay,
+)
+from seqplan.system import System
+
+EXECUTABLES = ("nuXmv", "NuSMV")
+
+HOW_TO_GET_ONE = (
+    "no nuXmv or NuSMV executable found on PATH. `make setup` builds NuSMV 2.5.4 into"
+    " .venv/bin (activate the venv or add it to PATH); nuXmv is free for non-commercial use"
+    " from https://nuxmv.fbk.eu (put `nuXmv` on PATH)"
+)
+
+
+def find_executable() -> str | None:
+    """nuXmv first (more engines), then NuSMV: on PATH, then beside this Python."""
+    for name in EXECUTABLES:
+        found = shutil.which(name)
+        if found:
+            return found
+    for name in EXECUTABLES:
+        beside = Path(sys.executable).parent / name
+        if beside.is_file() and os.access(beside, os.X_OK):
+            return str(beside)
+    return None
+
+
+@dataclass(frozen=True)
+class Answer:
+    holds: bool | None
+    """True, False, or None when the output says neither (a bounded search found nothing)."""
+    steps: list[RawStep] | None
+    loop_start: int | None
+    output: str
+    bound: int = 0
+    """For bounded searches: the largest bound reported free of counterexamples."""
+
+
+_VERDICT = re.compile(r"^-- (specification|invariant) .* is (true|false)\s*$", re.MULTILINE)
+_NO_CEX = re.compile(r"^-- no counterexample found with bound (\d+)", re.MULTILINE)
+
+
+class NusmvExecutable:
+    def __init__(self, path: str | None = None) -> None:
+        found = path or find_executable()
+        if found is None:
+            raise BackendError(HOW_TO_GET_ONE)
+        self.path = found
+        self.name = Path(found).name
+
+    def ask(self, smv_text: str, build: str, command: str, budget: float) -> Answer:
+        """Load the model, `build` (`go` or `go_bmc`), run one check command, and read the
+        verdict and the trace it left."""
+        with tempfile.TemporaryDirectory(prefix="seqplan-smv-") as folder:
+            model = Path(folder, "model.smv")
+            model.write_text(smv_text)
+            trace = Path(folder, "trace.xml")
+            script = Path(folder, "commands")
+            script.write_text(
+                "\n".join(
+                    [
+                        f"read_model -i {model}",
+                        build,
+                        command,
+                        f"show_traces -p 4 -o {trace}",
+                        "quit",
+                        "",
+                    ]
+                )
+            )
+            try:
+                done = subprocess.run(
+                    [self.path, "-source", str(script)],
+                    capture_output=True,
+                    text=True,
+                    timeout=budget,
+                    check=False,
+                    cwd=folder,
+                )
+            except subprocess.TimeoutExpired as error:
+                raise TimeoutError(f"{self.name} ran out of time ({budget:.1f} s)") from error
+            output = done.stdout + done.stderr
+            _raise_on_error(output, model)
+            steps, loop = parse_xml_trace(trace.read_text()) if trace.exists() else (None, None)
+        verdicts = _VERDICT.findall(output)
+        holds = None if not verdicts else verdicts[-1][1] == "true"
+        bounds = [int(b) for b in _NO_CEX.findall(output)]
+        return Answer(holds, steps, loop, output, max(bounds, default=0))
+
+
+def _raise_on_error(output: str, model: Path) -> None:
+    """NuSMV's own complaints about the model (a parse or type error) as a BackendError."""
+    lines = [line for line in output.splitlines() if str(model) in line or "rror" in line]
+    if any(re.search(r"error|cannot|undefined", line, re.IGNORECASE) for line in lines):
+        said = " / ".join(line.strip() for line in lines[:6])
+        raise BackendError(
+            f"NuSMV rejected the generated model: {said.replace(str(model), 'model.smv')}"
+        )
+
+
+def parse_xml_trace(text: str) -> tuple[list[RawStep], int | None]:
+    """NuSMV's XML trace (plugin 4): steps of (inputs, state) and the loop, if any."""
+    root = ElementTree.fromstring(text)
+    states: list[dict[str, str]] = []
+    inputs: list[dict[str, str]] = []
+    for node in root.iter("node"):
+        for child in node:
+            values = {v.get("variable", ""): (v.text or "").strip() for v in child.iter("value")}
+            if child.tag == "state":
+                states.append(values)
+            elif child.tag == "input":
+                inputs.append(values)
+    steps: list[RawStep] = []
+    for index, state in enumerate(states):
+        steps.append((inputs[index - 1] if index and index - 1 < len(inputs) else {}, state))
+    loops = [int(x) for x in " ".join(e.text or "" for e in root.iter("loops")).split()]
+    loop_start = loops[0] - 1 if loops else None
+    return steps, loop_start
+
+
+class ExecutableChecker:
+    """Checks properties with the executable: BDDs (`go`), or BMC for LTL (`go_bmc`)."""
+
+    def __init__(self, model: Model, executable: NusmvExecutable | None = None) -> None:
+        self.model = model
+        self.system = System(model, spontaneous=True)
+        self.executable = executable or NusmvExecutable()
+        self.name = self.executable.name
+
+    def check(
+        self, prop: Property, *, engine: str = "bdd", bound: int = 30, budget: float = 10.0
+    ) -> CheckResult:
+        started = time.monotonic()
+        smv = check_model(self.model, (prop,), from_any=prop.from_any)
+        ident = dict(smv.specs)[prop.name]
+        bmc = engine == "bmc" and prop.kind is PropertyKind.LTL
+        if bmc:
+            build, command = "go_bmc", f"check_ltlspec_bmc -k {bound} -P {ident}"
+        else:
+            verb = {"ctl": "check_ctlspec", "ltl": "check_ltlspec", "invar": "check_invar"}
+            build, command = "go", f"{verb[prop.kind.value]} -P {ident}"
+        try:
+            answer = self.executable.ask(smv.text, build, command, budget)
+        except TimeoutError:
+            return CheckResult(Verdict.UNKNOWN, time.monotonic() - started, 0, method=engine)
+        return _verdict(self.system, smv, answer, started, "bmc" if bmc else "bdd")
+
+    def deadlocks(self, *, from_any: bool = False, budget: float = 10.0) -> CheckResult:
+        started = time.monotonic()
+        smv = check_model(self.model, (), from_any=from_any, deadlock_spec="_no_deadlock")
+        try:
+            answer = self.executable.ask(smv.text, "go", "check_invar -P _no_deadlock", budget)
+        except TimeoutError:
+            return CheckResult(Verdict.UNKNOWN, time.monotonic() - started, 0, method="bdd")
+        return _verdict(self.system, smv, answer, started, "bdd")
+
+
+def _verdict(
+    system: System, smv: SmvModel, answer: Answer, started: float, method: str
+) -> CheckResult:
+    seconds = time.monotonic() - started
+    if answer.holds is None:
+        if method == "bmc":
+            return CheckResult(Verdict.UNKNOWN, seconds, answer.bound, method=method)
+        raise BackendError(f"no verdict in the output of NuSMV: {answer.output[-400:]}")
+    if answer.holds or answer.steps is None:
+        verdict = Verdict.HOLDS if answer.holds else Verdict.VIOLATED
+        return CheckResult(verdict, seconds, 0, method=method)
+    lasso = close_loop(system, to_lasso(smv, answer.steps, loops=False), answer.loop_start)
+    return CheckResult(
+        Verdict.VIOLATED,
+        seconds,
+        len(lasso.plan.steps),
+        lasso.plan,
+        method,
+        lasso.loop_start,
+    )
+
+
+class ExecutablePlanner:
+    """Plans with the executable's BMC (`check_ltlspec_bmc`, no loops): shortest plans."""
+
+    def __init__(self, model: Model, executable: NusmvExecutable | None = None) -> None:
+        self.model = model
+        self.system = System(model)
+        self.executable = executable or NusmvExecutable()
+        self.name = self.executable.name
+
+    def cancel(self) -> None:
+        """A running executable is only stopped by its budget."""
+
+    def plan(self, problem: PlanningProblem) -> PlanResult:
+        started = time.monotonic()
+        smv = plan_model(self.model, problem)
+        command = f"check_ltlspec_bmc -k {problem.max_steps} -l X -P {smv.specs[0][1]}"
+        try:
+            answer = self.executable.ask(smv.text, "go_bmc", command, problem.budget)
+        except TimeoutError as error:
+            return self._result(PlanStatus.UNKNOWN, problem, 0, started, str(error))
+        if answer.holds is False and answer.steps is not None:
+            lasso = to_lasso(smv, answer.steps, loops=False)
+            judged = replay(self.system, problem, lasso.plan.steps)
+            if not judged.ok:
+                raise AssertionError(f"{self.name}'s plan does not replay: {judged.reason}")
+            plan = Plan(
+                lasso.plan.initial,
+                lasso.plan.steps,
+                dependencies(self.system, lasso.plan.transitions),
+            )
+            return self._result(PlanStatus.FOUND, problem, len(plan.steps), started, plan=plan)
+        reason = f"no plan of at most {problem.max_steps} steps"
+        return self._result(PlanStatus.NO_PLAN, problem, problem.max_steps, started, reason)
+
+    def _result(
+        self,
+        status: PlanStatus,
+        problem: PlanningProblem,
+        horizon: int,
+        started: float,
+        reason: str = "",
+        plan: Plan | None = None,
+    ) -> PlanResult:
+        stats = PlanStats(
+            problem.mode,
+            horizon,
+            time.monotonic() - started,
+            proven_shortest=status is not PlanStatus.UNKNOWN,
+            backend=self.name,
+            detail=f"{self.name} BMC",
+        )
+        return PlanResult(status, stats, plan, reason)

@@ -1,0 +1,95 @@
+"""Planning with NuSMV's bounded model checker: a plan is a counterexample to "never final".
+
+The problem is written as an SMV module (`seqplan.backends.smv.generate.plan_model`) with the
+specification `G !_final`; NuSMV's BMC looks for a counterexample of 0, 1, 2, ... steps, so
+the first one found is a shortest plan (the same answer as the SAT planner's optimal mode).
+The path is read from pynusmv's trace object, mapped back to the model's names and replayed
+before it is returned.
+"""
+
+from __future__ import annotations
+
+import time
+
+from seqplan.backends.nusmv.process import Cancelled, NusmvProcess
+from seqplan.backends.nusmv.traces import to_lasso
+from seqplan.backends.smv.generate import plan_model
+from seqplan.model import Model
+from seqplan.planning import (
+    Plan,
+    PlanningProblem,
+    PlanResult,
+    PlanStats,
+    PlanStatus,
+    dependencies,
+    replay,
+)
+from seqplan.system import System
+
+
+class NusmvPlanner:
+    """Plans for one model in a NuSMV worker process (started on first use, then reused)."""
+
+    name = "nusmv"
+
+    def __init__(self, model: Model, process: NusmvProcess | None = None) -> None:
+        self.model = model
+        self.system = System(model)
+        self.process = process or NusmvProcess()
+
+    def cancel(self) -> None:
+        self.process.cancel()
+
+    def plan(self, problem: PlanningProblem) -> PlanResult:
+        started = time.monotonic()
+        smv = plan_model(self.model, problem)
+        proven = [-1]
+
+        def report(k: int) -> None:
+            proven[0] = k
+
+        try:
+            length, steps, _ = self.process.request(
+                "ltl_bmc",
+                smv.specs[0][1],
+                problem.max_steps,
+                False,
+                deadline=started + problem.budget,
+                progress=report,
+                model=smv.text,
+            )
+        except Cancelled as stop:
+            reason = f"{stop.reason} (no plan of up to {proven[0]} steps)"
+            return self._result(PlanStatus.UNKNOWN, problem, max(proven[0], 0), started, reason)
+        if steps is None:
+            reason = f"no plan of at most {problem.max_steps} steps"
+            return self._result(PlanStatus.NO_PLAN, problem, length, started, reason)
+        lasso = to_lasso(smv, steps, loops=False)
+        judged = replay(self.system, problem, lasso.plan.steps)
+        if not judged.ok:
+            raise AssertionError(f"NuSMV's plan does not replay: {judged.reason}")
+        plan = Plan(
+            lasso.plan.initial,
+            lasso.plan.steps,
+            dependencies(self.system, lasso.plan.transitions),
+        )
+        return self._result(PlanStatus.FOUND, problem, length, started, plan=plan)
+
+    def _result(
+        self,
+        status: PlanStatus,
+        problem: PlanningProblem,
+        horizon: int,
+        started: float,
+        reason: str = "",
+        plan: Plan | None = None,
+    ) -> PlanResult:
+        stats = PlanStats(
+            problem.mode,
+            horizon,
+            time.monotonic() - started,
+            proven_shortest=status is not PlanStatus.UNKNOWN,
+            backend=self.name,
+            detail="NuSMV BMC, one transition per step",
+        )
+        return PlanResult(status, stats, plan, reason)

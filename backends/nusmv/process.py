@@ -1,0 +1,186 @@
+"""The caller's side of the NuSMV worker: start it lazily, reuse it, kill it, start it again.
+
+One `NusmvProcess` per backend instance serialises its requests (a lock: NuSMV is not thread
+safe, and one process serves one request at a time). A request that outlives its budget or
+is cancelled kills the process, so nothing of NuSMV's can hang the caller; the next request
+starts a fresh one and loads the model again. If NuSMV dies on its own, the caller gets a
+`BackendError` with what NuSMV printed last.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import socket
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from collections.abc import Callable
+from multiprocessing.connection import Connection
+from typing import Any
+
+
+class BackendError(Exception):
+    """The backend could not answer: NuSMV crashed, is missing, or rejected the model."""
+
+
+class NusmvUserError(BackendError):
+    """NuSMV rejected the generated text (a parse, type or flattening error)."""
+
+    def __init__(self, kind: str, message: str) -> None:
+        super().__init__(f"{kind}: {message}")
+        self.kind = kind
+        self.message = message
+
+
+class Cancelled(Exception):
+    """The request was cancelled or ran out of time; the worker was killed."""
+
+    def __init__(self, reason: str) -> None:
+        super().__init__(reason)
+        self.reason = reason
+
+
+def nusmv_available() -> bool:
+    """Whether pynusmv is installed (the worker imports it; this process never does)."""
+    import importlib.util
+
+    return importlib.util.find_spec("pynusmv") is not None
+
+
+class NusmvProcess:
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+        self._process: subprocess.Popen[bytes] | None = None
+        self._conn: Connection | None = None
+        self._log = os.path.join(tempfile.gettempdir(), f"seqplan-nusmv-{os.getpid()}-{id(self)}")
+        self._loaded: str | None = None
+        self._cancel = threading.Event()
+        self.starts = 0
+        """How many worker processes were started (tests look)."""
+
+    def request(
+        self,
+        op: str,
+        *args: Any,
+        deadline: float | None = None,
+        progress: Callable[[Any], None] | None = None,
+        model: str | None = None,
+    ) -> Any:
+        """Send one request and wait for its answer (loading `model` first if it is not the
+        one the worker has); `progress` receives the worker's interim reports."""
+        with self._lock:
+            self._cancel.clear()
+            conn = self._ensure()
+            if model is not None and model != self._loaded:
+                self._loaded = None
+                self._call(conn, ("load", model), deadline, None)
+                self._loaded = model
+            return self._call(conn, (op, *args), deadline, progress)
+
+    def _call(
+        self,
+        conn: Connection,
+        message: tuple[Any, ...],
+        deadline: float | None,
+        progress: Callable[[Any], None] | None,
+    ) -> Any:
+        conn.send(message)
+        while True:
+            wait = 0.05 if deadline is None else max(0.0, min(0.05, deadline - time.monotonic()))
+            try:
+                ready = conn.poll(wait)
+            except (EOFError, OSError):
+                ready = True
+            if self._cancel.is_set():
+                self.stop()
+                raise Cancelled("cancelled")
+            if not ready:
+                if deadline is not None and time.monotonic() >= deadline:
+                    self.stop()
+                    raise Cancelled("the time budget ran out")
+                continue
+            try:
+                reply = conn.recv()
+            except (EOFError, OSError):
+                raise self._crashed() from None
+            if reply[0] == "progress":
+                if progress is not None:
+                    progress(reply[1])
+                continue
+            if reply[0] == "error":
+                _, kind, text, trace = reply
+                if kind.startswith("NuSMV"):
+                    raise NusmvUserError(kind, text)
+                raise BackendError(f"the NuSMV worker failed: {kind}: {text}\n{trace}")
+            return reply[1]
+
+    def cancel(self) -> None:
+        """From another thread: the running request stops soon (the worker is killed)."""
+        self._cancel.set()
+
+    def _ensure(self) -> Connection:
+        if self._process is not None and self._process.poll() is None and self._conn is not None:
+            return self._conn
+        self.stop()
+        if not nusmv_available():
+            raise BackendError(
+                "pynusmv is not installed: run `make setup` (scripts/install_nusmv.sh builds it)"
+            )
+        # a fresh interpreter, not multiprocessing's spawn: that would import the caller's
+        # main module again, and NuSMV must not share a process with anything else
+        ours, theirs = socket.socketpair()
+        command = [sys.executable, "-m", "seqplan.backends.nusmv.worker"]
+        process = subprocess.Popen(
+            [*command, str(theirs.fileno()), self._log],
+            pass_fds=(theirs.fileno(),),
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
+        theirs.close()
+        parent = Connection(ours.detach())
+        self._process, self._conn = process, parent
+        self._loaded = None
+        self.starts += 1
+        return parent
+
+    def _crashed(self) -> BackendError:
+        code = None
+        if self._process is not None:
+            with contextlib.suppress(subprocess.TimeoutExpired):
+                code = self._process.wait(timeout=2)
+        self.stop()
+        said = _tail(self._log)
+        return BackendError(
+            f"NuSMV stopped (exit code {code})" + (f": {said}" if said else " without a message")
+        )
+
+    def stop(self) -> None:
+        """Kill the worker (if any); the next request starts a new one."""
+        if self._conn is not None:
+            self._conn.close()
+        if self._process is not None:
+            if self._process.poll() is None:
+                self._process.kill()
+            self._process.wait(timeout=5)
+        self._process, self._conn, self._loaded = None, None, None
+
+    def __del__(self) -> None:
+        try:
+            self.stop()
+            os.unlink(self._log)
+        except Exception:
+            pass
+
+
+def _tail(path: str, lines: int = 8) -> str:
+    try:
+        with open(path, errors="replace") as file:
+            text = file.read()
+    except OSError:
+        return ""
+    kept = [line.strip() for line in text.splitlines() if line.strip()]
+    return " / ".join(kept[-lines:])
