@@ -14,7 +14,8 @@ import time
 from collections.abc import Sequence
 from dataclasses import replace
 
-from seqplan.backends.nusmv.process import Cancelled, NusmvProcess
+from seqplan.backends.nusmv.messages import explain_error
+from seqplan.backends.nusmv.process import Cancelled, NusmvProcess, NusmvUserError
 from seqplan.backends.nusmv.traces import Lasso, close_loop, to_lasso
 from seqplan.backends.protocol import CheckResult, Verdict
 from seqplan.backends.smv.generate import SmvModel, check_model
@@ -85,6 +86,10 @@ class NusmvChecker:
             op = "ltl" if prop.kind is PropertyKind.LTL else "ctl"
             args = (ident,) if op == "ltl" else (ident, _existential(prop))
             holds, steps = self.process.request(*(op, *args), deadline=deadline, model=smv.text)
+        except NusmvUserError as error:
+            raise NusmvUserError(
+                error.kind, explain_error(smv, self.model, error.message)
+            ) from None
         except Cancelled:
             seconds = time.monotonic() - started
             return CheckResult(Verdict.UNKNOWN, seconds, max(proven[0], 0), method=engine)

@@ -19,7 +19,8 @@ import xml.etree.ElementTree as ElementTree
 from dataclasses import dataclass
 from pathlib import Path
 
-from seqplan.backends.nusmv.process import BackendError
+from seqplan.backends.nusmv.messages import explain_error
+from seqplan.backends.nusmv.process import BackendError, NusmvUserError
 from seqplan.backends.nusmv.traces import RawStep, close_loop, to_lasso
 from seqplan.backends.protocol import CheckResult, Verdict
 from seqplan.backends.smv.generate import SmvModel, check_model, plan_model
@@ -79,6 +80,15 @@ class NusmvExecutable:
             raise BackendError(HOW_TO_GET_ONE)
         self.path = found
         self.name = Path(found).name
+
+    def ask_about(
+        self, model: Model, smv: SmvModel, build: str, command: str, budget: float
+    ) -> Answer:
+        """`ask`, with NuSMV's complaints told in the model's names."""
+        try:
+            return self.ask(smv.text, build, command, budget)
+        except NusmvUserError as error:
+            raise NusmvUserError(error.kind, explain_error(smv, model, error.message)) from None
 
     def ask(self, smv_text: str, build: str, command: str, budget: float) -> Answer:
         """Load the model, `build` (`go` or `go_bmc`), run one check command, and read the
@@ -172,7 +182,7 @@ class ExecutableChecker:
             verb = {"ctl": "check_ctlspec", "ltl": "check_ltlspec", "invar": "check_invar"}
             build, command = "go", f"{verb[prop.kind.value]} -P {ident}"
         try:
-            answer = self.executable.ask(smv.text, build, command, budget)
+            answer = self.executable.ask_about(self.model, smv, build, command, budget)
         except TimeoutError:
             return CheckResult(Verdict.UNKNOWN, time.monotonic() - started, 0, method=engine)
         return _verdict(self.system, smv, answer, started, "bmc" if bmc else "bdd")
@@ -181,7 +191,8 @@ class ExecutableChecker:
         started = time.monotonic()
         smv = check_model(self.model, (), from_any=from_any, deadlock_spec="_no_deadlock")
         try:
-            answer = self.executable.ask(smv.text, "go", "check_invar -P _no_deadlock", budget)
+            command = "check_invar -P _no_deadlock"
+            answer = self.executable.ask_about(self.model, smv, "go", command, budget)
         except TimeoutError:
             return CheckResult(Verdict.UNKNOWN, time.monotonic() - started, 0, method="bdd")
         return _verdict(self.system, smv, answer, started, "bdd")
@@ -226,7 +237,7 @@ class ExecutablePlanner:
         smv = plan_model(self.model, problem)
         command = f"check_ltlspec_bmc -k {problem.max_steps} -l X -P {smv.specs[0][1]}"
         try:
-            answer = self.executable.ask(smv.text, "go_bmc", command, problem.budget)
+            answer = self.executable.ask_about(self.model, smv, "go_bmc", command, problem.budget)
         except TimeoutError as error:
             return self._result(PlanStatus.UNKNOWN, problem, 0, started, str(error))
         if answer.holds is False and answer.steps is not None:

@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import time
 
-from seqplan.backends.nusmv.process import Cancelled, NusmvProcess
+from seqplan.backends.nusmv.messages import explain_error
+from seqplan.backends.nusmv.process import Cancelled, NusmvProcess, NusmvUserError
 from seqplan.backends.nusmv.traces import to_lasso
 from seqplan.backends.smv.generate import plan_model
 from seqplan.model import Model
@@ -58,6 +59,10 @@ class NusmvPlanner:
                 progress=report,
                 model=smv.text,
             )
+        except NusmvUserError as error:
+            raise NusmvUserError(
+                error.kind, explain_error(smv, self.model, error.message)
+            ) from None
         except Cancelled as stop:
             reason = f"{stop.reason} (no plan of up to {proven[0]} steps)"
             return self._result(PlanStatus.UNKNOWN, problem, max(proven[0], 0), started, reason)

@@ -36,11 +36,22 @@ def serve(conn: Connection, log_path: str) -> None:
         except EOFError:
             return
         op, *args = request
+        offset = os.lseek(log, 0, os.SEEK_END)
         try:
             handler: Callable[..., Any] = getattr(session, op)
             conn.send(("ok", handler(conn, *args)))
         except Exception as error:  # NuSMV's user errors and ours both go back as data
-            conn.send(("error", type(error).__name__, _message(error), traceback.format_exc()))
+            said = _printed_since(log_path, offset)
+            message = "; ".join(part for part in (_message(error), said) if part)
+            conn.send(("error", type(error).__name__, message, traceback.format_exc()))
+
+
+def _printed_since(path: str, offset: int) -> str:
+    """What NuSMV printed (to the log) while handling the request that failed."""
+    with open(path, errors="replace") as file:
+        file.seek(offset)
+        lines = [line.strip() for line in file.read().splitlines()]
+    return " / ".join(line for line in lines if line and not line.startswith("***"))[:2000]
 
 
 def _message(error: Exception) -> str:

@@ -1,0 +1,146 @@
+"""The NuSMV worker process: reused across calls, killed on timeout and cancel, restarted on
+the next call, and a crash or a rejected model is an error with NuSMV's message."""
+
+from __future__ import annotations
+
+import os
+import signal
+import threading
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+from seqplan import Model, load_model
+from seqplan.backends.guards import guarded
+from seqplan.backends.nusmv.checker import NusmvChecker
+from seqplan.backends.nusmv.messages import explain_error
+from seqplan.backends.nusmv.planner import NusmvPlanner
+from seqplan.backends.nusmv.process import BackendError, Cancelled, NusmvProcess, NusmvUserError
+from seqplan.backends.protocol import Verdict
+from seqplan.backends.smv.generate import check_model, plan_model
+from seqplan.planning import Mode, PlanningProblem, PlanStatus
+from seqplan.query import resolve_predicate
+
+ROOT = Path(__file__).parent.parent
+
+
+def conveyor_robot() -> Model:
+    return guarded(load_model(ROOT / "examples" / "conveyor_robot.yaml"))
+
+
+def long_problem(model: Model, budget: float) -> PlanningProblem:
+    """Unreachable within the bound and expensive to refute: BMC works up to the end."""
+    goal = resolve_predicate(model, "bin.full && conveyor.s1")
+    return PlanningProblem(model.initial_state(), goal, max_steps=60, budget=budget)
+
+
+def test_one_worker_answers_every_property_and_plan() -> None:
+    model = conveyor_robot()
+    process = NusmvProcess()
+    try:
+        checker = NusmvChecker(model, process)
+        verdicts = {
+            p.name: checker.check(p, together=model.properties).verdict for p in model.properties
+        }
+        assert verdicts["motor_safe"] is Verdict.HOLDS
+        assert verdicts["not_home_loaded"] is Verdict.VIOLATED
+        planner = NusmvPlanner(model, process)
+        goal = resolve_predicate(model, "bin.full")
+        result = planner.plan(PlanningProblem(model.initial_state(), goal, mode=Mode.OPTIMAL))
+        assert result.status is PlanStatus.FOUND
+        assert result.plan is not None and len(result.plan.steps) == 14
+        assert process.starts == 1
+    finally:
+        process.stop()
+
+
+def test_a_budget_kills_the_worker_and_the_next_call_starts_a_new_one() -> None:
+    model = conveyor_robot()
+    planner = NusmvPlanner(model)
+    try:
+        started = time.monotonic()
+        result = planner.plan(long_problem(model, budget=0.5))
+        assert result.status is PlanStatus.UNKNOWN
+        assert "time budget" in result.reason
+        assert time.monotonic() - started < 5
+        goal = resolve_predicate(model, "conveyor.motor")
+        again = planner.plan(PlanningProblem(model.initial_state(), goal))
+        assert again.status is PlanStatus.FOUND
+        assert again.plan is not None and again.plan.transitions == ("conveyor.start",)
+        assert planner.process.starts == 2
+    finally:
+        planner.process.stop()
+
+
+def test_cancel_from_another_thread_stops_a_running_search() -> None:
+    model = conveyor_robot()
+    process = NusmvProcess()
+    smv = plan_model(model, long_problem(model, budget=60))
+    working = threading.Event()
+    outcome: list[BaseException] = []
+
+    def search() -> None:
+        try:
+            process.request(
+                "ltl_bmc",
+                smv.specs[0][1],
+                60,
+                False,
+                progress=lambda k: working.set() if k >= 2 else None,
+                model=smv.text,
+            )
+        except BaseException as error:  # the thread reports what ended it
+            outcome.append(error)
+
+    thread = threading.Thread(target=search)
+    thread.start()
+    assert working.wait(timeout=30), "the worker never reported progress"
+    process.cancel()
+    thread.join(timeout=10)
+    try:
+        assert not thread.is_alive()
+        assert len(outcome) == 1 and isinstance(outcome[0], Cancelled)
+        assert outcome[0].reason == "cancelled"
+        assert process.request("load", smv.text) == 1  # a fresh worker serves the next call
+        assert process.starts == 2
+    finally:
+        process.stop()
+
+
+def test_a_worker_that_dies_mid_request_is_a_backend_error_not_a_hang() -> None:
+    model = conveyor_robot()
+    process = NusmvProcess()
+    smv = plan_model(model, long_problem(model, budget=60))
+
+    def kill_it(k: int) -> None:
+        assert process._process is not None
+        os.kill(process._process.pid, signal.SIGKILL)
+
+    try:
+        with pytest.raises(BackendError, match=r"NuSMV stopped \(exit code -9\)"):
+            process.request("ltl_bmc", smv.specs[0][1], 60, False, progress=kill_it, model=smv.text)
+        assert process.request("load", smv.text) == 1
+        assert process.starts == 2
+    finally:
+        process.stop()
+
+
+def test_nusmv_complaints_name_the_model_and_the_transition() -> None:
+    model = conveyor_robot()
+    smv = check_model(model, model.properties)
+    broken = smv.text.replace("robot__close -> (", "robot__close -> (nowhere & ", 1)
+    assert broken != smv.text
+    process = NusmvProcess()
+    try:
+        with pytest.raises(NusmvUserError) as caught:
+            process.request("ctl", "motor_safe", False, model=broken)
+    finally:
+        process.stop()
+    message = explain_error(replace(smv, text=broken), model, caught.value.message)
+    assert '"nowhere" undefined' in message
+    line = next(t.location for t in model.all_transitions if t.name == "robot.close")
+    assert line is not None
+    assert f"controlled robot.close at {line.file}:{line.line}:{line.column}" in message
+    assert ".smv" not in message
