@@ -12,6 +12,7 @@ from enum import Enum
 from typing import Protocol
 
 from seqplan.expr import Expr
+from seqplan.model import Property
 from seqplan.planning import Plan, PlanningProblem, PlanResult
 
 
@@ -61,3 +62,19 @@ class InvariantChecker(Protocol):
     def check_invariant(
         self, invariant: Expr, *, from_any: bool, max_depth: int, budget: float
     ) -> CheckResult: ...
+
+
+class PropertyChecker(Protocol):
+    """Checks CTL, LTL and invariant properties of one model (SEMANTICS §5: open loop)."""
+
+    name: str
+
+    def check(
+        self, prop: Property, *, engine: str = "bdd", bound: int = 30, budget: float = 10.0
+    ) -> CheckResult:
+        """`engine`: `bdd` decides; `bmc` searches counterexamples up to `bound` (LTL)."""
+        ...
+
+    def deadlocks(self, *, from_any: bool = False, budget: float = 10.0) -> CheckResult:
+        """`holds` when no reachable state lets nothing happen; else a path to one."""
+        ...

@@ -13,7 +13,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from functools import reduce
-from typing import Any, Protocol
+from typing import Any
 
 from rich.console import Console
 from rich.table import Table
@@ -22,7 +22,7 @@ from seqplan.backends.explicit import ExplicitChecker
 from seqplan.backends.nusmv.checker import NusmvChecker
 from seqplan.backends.nusmv.executable import ExecutableChecker, find_executable
 from seqplan.backends.nusmv.process import BackendError, nusmv_available
-from seqplan.backends.protocol import CheckResult, Verdict
+from seqplan.backends.protocol import CheckResult, PropertyChecker, Verdict
 from seqplan.backends.sat.invariants import SatChecker
 from seqplan.errors import ModelError, ModelErrors
 from seqplan.expr import Binary, Expr
@@ -114,14 +114,6 @@ def select_properties(
     return chosen
 
 
-class _Checker(Protocol):
-    def check(
-        self, prop: Property, *, engine: str = ..., bound: int = ..., budget: float = ...
-    ) -> CheckResult: ...
-
-    def deadlocks(self, *, from_any: bool = ..., budget: float = ...) -> CheckResult: ...
-
-
 class Checks:
     """Runs each property on the backend chosen for it; solvers are built once, on use."""
 
@@ -156,7 +148,9 @@ class Checks:
             return Outcome(prop, "skipped", 0.0, "-", reason)
         if backend == "sat":
             return self.sat(prop)
-        checker = self.nusmv_checker() if backend == "nusmv" else self.exe_checker()
+        checker: PropertyChecker = (
+            self.nusmv_checker() if backend == "nusmv" else self.exe_checker()
+        )
         if prop is DEADLOCK:
             result = checker.deadlocks(budget=self.budget)
         elif isinstance(checker, NusmvChecker):
@@ -166,8 +160,7 @@ class Checks:
             )
         else:
             result = checker.check(prop, engine=self.engine, bound=self.depth, budget=self.budget)
-        name = checker.name if isinstance(checker, ExecutableChecker) else "nusmv"
-        return _outcome(prop, result, f"{name} {result.method}")
+        return _outcome(prop, result, f"{checker.name} {result.method}")
 
     def nusmv_checker(self) -> NusmvChecker:
         if self._nusmv is None:
