@@ -17,6 +17,17 @@ expect() {
     echo "(exit code $status)"
     [ "$status" -eq "$code" ]
 }
+# the first lines of a command's output (read whole first, so `head` cuts no pipe short)
+first() {
+    local lines=$1
+    shift
+    title "$1"
+    printf '$ %s | head -n %s\n' "${*:2}" "$lines"
+    local text
+    text=$("${@:2}")
+    head -n "$lines" <<<"$text"
+    echo "..."
+}
 
 step "The conveyor of the thesis (SEMANTICS §12)" $seqplan show examples/conveyor.yaml
 step "Plan it: the product to the second sensor" \
@@ -29,8 +40,15 @@ step "Deliver the product to the bin, the shortest way (proven)" \
     $seqplan plan examples/conveyor_robot.yaml --goal 'product == bin' --optimal
 step "The guards the specifications give the controlled transitions" \
     $seqplan guards examples/conveyor_robot.yaml
-expect 1 "Check the invariants: one holds, one is violated, with the run that breaks it" \
+expect 1 "Check the properties: CTL and LTL with NuSMV, invariants with SAT; one is violated" \
     $seqplan check examples/conveyor_robot.yaml
+expect 1 "Can every operation still be completed? scan not, if the robot picks first" \
+    $seqplan check examples/conveyor_robot.yaml --operations --deadlock
+expect 1 "Liveness without fairness: the camera may snap for ever while the product waits" \
+    $seqplan check docs/examples/liveness.yaml
+step "The same model with a fairness assumption: the product arrives" \
+    $seqplan check docs/examples/liveness_fair.yaml
+first 31 "The model as NuSMV reads it" $seqplan smv docs/examples/liveness.yaml
 step "The same conveyor built in Python equals the YAML one" \
     .venv/bin/python -c 'import runpy; from seqplan import load_model
 built = runpy.run_path("examples/conveyor.py")["build"]()

@@ -171,3 +171,35 @@ def test_a_missing_executable_says_how_to_get_one(
     message = str(caught.value)
     assert "no nuXmv or NuSMV executable found on PATH" in message
     assert "make setup" in message and "https://nuxmv.fbk.eu" in message
+
+
+def test_the_executable_reads_lassos_too() -> None:
+    code, results = check_json("docs/examples/liveness.yaml", "--backend", "nuxmv")
+    assert code == 1
+    arrives = results["arrives"]
+    loop = arrives["loop_start"]
+    assert arrives["verdict"] == "violated" and isinstance(loop, int)
+    states = as_plan(arrives["trace"]).states()  # type: ignore[arg-type]
+    assert states[-1] == states[loop]
+
+
+def test_invariants_and_deadlocks_do_not_depend_on_fairness(tmp_path: Path) -> None:
+    """Fairness restricts the paths CTL and LTL speak of; an invariant is about every
+    reachable state, and a dead end is one even where no fair path passes."""
+    model = tmp_path / "dead_end.yaml"
+    model.write_text(
+        "model: dead_end\nresources:\n  c:\n    goal: {motor: bool = false, lamp: bool = false}\n"
+        "    controlled:\n      start: '!motor / motor := true'\n"
+        "      blink: '!motor / lamp := !lamp'\n"
+        "verify:\n  never_on: {invar: '!c.motor'}\n  ag_never_on: {ctl: 'AG !c.motor'}\n"
+        "fairness:\n  - '!c.motor'\n"
+    )
+    for backend in ("auto", "sat", "nusmv", "nuxmv"):
+        _, results = check_json(str(model), "--backend", backend, "--property", "never_on")
+        assert results["never_on"]["verdict"] == "violated", backend
+    for backend in ("nusmv", "nuxmv"):
+        _, results = check_json(str(model), "--backend", backend, "--deadlock")
+        assert results["deadlock"]["verdict"] == "violated", backend
+        # fair CTL: the dead end has no fair path, so AG !c.motor holds on the fair paths
+        _, ctl = check_json(str(model), "--backend", backend, "--property", "ag_never_on")
+        assert ctl["ag_never_on"]["verdict"] == "holds", backend

@@ -16,6 +16,7 @@ from functools import reduce
 from typing import Any
 
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from seqplan.backends.explicit import ExplicitChecker
@@ -118,9 +119,18 @@ class Checks:
     """Runs each property on the backend chosen for it; solvers are built once, on use."""
 
     def __init__(
-        self, model: Model, *, backend: str, engine: str, depth: int, budget: float
+        self,
+        model: Model,
+        *,
+        backend: str,
+        engine: str,
+        depth: int,
+        budget: float,
+        named: frozenset[str] = frozenset(),
     ) -> None:
         self.model = model
+        self.named = named
+        """Properties the user asked for by name: not checkable there is an error."""
         self.backend = backend
         self.engine = engine
         self.depth = depth
@@ -175,11 +185,14 @@ class Checks:
         return self._exe
 
     def sat(self, prop: Property) -> Outcome:
+        if prop is DEADLOCK:
+            raise BackendError("--deadlock needs NuSMV: use --backend auto, nusmv or nuxmv")
         if prop.kind is not PropertyKind.INVAR or prop.predicate is None:
-            raise BackendError(
-                f"the SAT backend checks invariants only, and {prop.name} is"
-                f" {prop.kind.value.upper()}: use --backend nusmv (or auto)"
-            )
+            why = f"the SAT backend checks invariants only, and {prop.name} is"
+            why += f" {prop.kind.value.upper()}: use --backend nusmv (or auto)"
+            if prop.name in self.named or prop.name.startswith("op."):
+                raise BackendError(why)
+            return Outcome(prop, "skipped", 0.0, "sat", "CTL/LTL: use --backend nusmv or auto")
         self._sat = self._sat or SatChecker(self.model)
         result = self._sat.check_invariant(
             prop.predicate, from_any=prop.from_any, max_depth=self.depth, budget=self.budget
@@ -210,21 +223,21 @@ def _outcome(prop: Property, result: CheckResult, backend: str) -> Outcome:
         result.verdict.value,
         result.seconds,
         backend,
-        _detail(prop, result),
+        _detail(result, backend),
         result.trace,
         result.loop_start,
         result.witness,
     )
 
 
-def _detail(prop: Property, result: CheckResult) -> str:
+def _detail(result: CheckResult, backend: str) -> str:
     if result.verdict is Verdict.VIOLATED:
         if result.trace is None:
             return "violated (no trace: the initial state already fails it)"
         kind = "a lasso" if result.loop_start is not None else "a path"
         return f"counterexample: {kind} of {len(result.trace.steps)} steps"
     if result.verdict is Verdict.UNKNOWN:
-        if result.method == "bmc":
+        if result.method == "bmc" and backend != "sat":
             return f"no counterexample up to {result.bound} steps (BMC cannot prove)"
         if result.method in ("bdd", "explicit"):
             return "out of time"
@@ -243,7 +256,9 @@ def render_checks(outcomes: Sequence[Outcome], out: Console | None = None) -> No
         table.add_column(column)
     for o in outcomes:
         millis = f"{o.seconds * 1000:.1f} ms" if o.verdict != "skipped" else "-"
-        table.add_row(o.prop.name, o.prop.kind.value, o.verdict, millis, o.backend, o.detail)
+        table.add_row(
+            o.prop.name, o.prop.kind.value, o.verdict, millis, o.backend, escape(o.detail)
+        )
     out.print(table)
     if not outcomes:
         out.print("Nothing to check: the model has no `verify` property.")
@@ -261,7 +276,7 @@ def render_checks(outcomes: Sequence[Outcome], out: Console | None = None) -> No
 
 
 def _trace_title(o: Outcome) -> str:
-    text = o.prop.text
+    text = escape(o.prop.text)
     if o.witness:
         return f"{o.prop.name} holds: {text}; a path that shows it"
     if o.prop is DEADLOCK:

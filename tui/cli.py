@@ -254,6 +254,7 @@ def check(
         engine=engine,
         depth=depth if depth is not None else loaded.defaults.max_steps,
         budget=budget,
+        named=frozenset(names),
     )
     try:
         outcomes = checks.run(chosen)

@@ -12,13 +12,15 @@ from seqplan.tui.tables import step_table
 def describe_search(result: PlanResult) -> str:
     stats = result.stats
     millis = f"{stats.seconds * 1000:.1f} ms, {stats.backend}"
-    optimal = stats.mode is Mode.OPTIMAL
+    optimal = stats.mode is Mode.OPTIMAL or stats.proven_shortest
     if result.status is not PlanStatus.FOUND:
-        return f"{stats.mode.value} mode, {millis}"
+        how = f"{stats.mode.value} mode" if stats.backend == "sat" else "BMC"
+        return f"{how}, {millis}"
     if result.plan is not None and not result.plan.steps:
         return f"the goal is reached and stable already, {millis}"
     if optimal:
-        return f"optimal mode, proven shortest, {millis}"
+        how = "optimal mode" if stats.backend == "sat" else "BMC"
+        return f"{how}, proven shortest, {millis}"
     rounds = "round" if stats.horizon == 1 else "rounds"
     return f"fast mode, {stats.horizon} {rounds}, not proven shortest, {millis}"
 

@@ -6,6 +6,7 @@ import math
 import os
 
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from seqplan.domains import format_value
@@ -138,7 +139,8 @@ def render_model(model: Model, out: Console | None = None) -> None:
         out.print()
         props = _table("Verification properties", "name", "kind", "formula", "from")
         for p in model.properties:
-            props.add_row(p.name, p.kind.value, p.text, "any state" if p.from_any else "initial")
+            where = "any state" if p.from_any else "initial"
+            props.add_row(p.name, p.kind.value, escape(p.text), where)
         for f in model.fairness:
             props.add_row("", "fairness", format_expr(f), "")
         out.print(props)

@@ -23,7 +23,8 @@ def changing_variables(plan: Plan) -> list[str]:
 
 
 def step_table(plan: Plan, title: str = "", loop_start: int | None = None) -> Table:
-    columns = changing_variables(plan)
+    # a path without steps (a start state that fails a check) shows the whole state
+    columns = changing_variables(plan) if plan.steps else list(plan.initial)
     table = Table(title=title or None, title_justify="left", show_edge=False, pad_edge=False)
     table.add_column("#", justify="right")
     for name in columns:

@@ -34,16 +34,16 @@ class NusmvChecker:
         self.model = model
         self.system = System(model, spontaneous=True)
         self.process = process or NusmvProcess()
-        self._smv: dict[tuple[bool, tuple[Property, ...]], SmvModel] = {}
+        self._smv: dict[tuple[bool, bool, tuple[Property, ...]], SmvModel] = {}
 
     def cancel(self) -> None:
         self.process.cancel()
 
-    def smv(self, properties: Sequence[Property], from_any: bool) -> SmvModel:
-        key = (from_any, tuple(properties))
+    def smv(self, properties: Sequence[Property], from_any: bool, fair: bool) -> SmvModel:
+        key = (from_any, fair, tuple(properties))
         found = self._smv.get(key)
         if found is None:
-            found = check_model(self.model, properties, from_any=from_any)
+            found = check_model(self.model, properties, from_any=from_any, fair=fair)
             self._smv[key] = found
         return found
 
@@ -59,10 +59,11 @@ class NusmvChecker:
         """Check one property; `together`: the properties written into the same module (so
         the worker loads it once for all of them)."""
         started = time.monotonic()
-        group = [p for p in together if p.from_any == prop.from_any] or [prop]
+        fair = prop.kind is not PropertyKind.INVAR
+        group = [p for p in together if _group(p) == _group(prop)] or [prop]
         if prop not in group:
             group.append(prop)
-        smv = self.smv(group, prop.from_any)
+        smv = self.smv(group, prop.from_any, fair)
         ident = dict(smv.specs)[prop.name]
         deadline = started + budget
         proven = [-1]
@@ -102,7 +103,7 @@ class NusmvChecker:
     def deadlocks(self, *, from_any: bool = False, budget: float = 10.0) -> CheckResult:
         """Whether some reachable state lets nothing happen; a path to one if so."""
         started = time.monotonic()
-        smv = check_model(self.model, (), from_any=from_any, deadlock_spec=DEADLOCK)
+        smv = check_model(self.model, (), from_any=from_any, fair=False, deadlock_spec=DEADLOCK)
         try:
             holds, steps = self.process.request(
                 "ctl", DEADLOCK, False, deadline=started + budget, model=smv.text
@@ -129,6 +130,11 @@ class NusmvChecker:
             method,
             lasso.loop_start,
         )
+
+
+def _group(prop: Property) -> tuple[bool, bool]:
+    """Properties checked on one module: the same start, and fairness or not."""
+    return prop.from_any, prop.kind is not PropertyKind.INVAR
 
 
 def _existential(prop: Property) -> bool:

@@ -155,7 +155,8 @@ def parse_xml_trace(text: str) -> tuple[list[RawStep], int | None]:
     steps: list[RawStep] = []
     for index, state in enumerate(states):
         steps.append((inputs[index - 1] if index and index - 1 < len(inputs) else {}, state))
-    loops = [int(x) for x in " ".join(e.text or "" for e in root.iter("loops")).split()]
+    # NuSMV writes every state the last one may loop back to: "<loops> 2 ,4 </loops>"
+    loops = [int(x) for e in root.iter("loops") for x in re.findall(r"\d+", e.text or "")]
     loop_start = loops[0] - 1 if loops else None
     return steps, loop_start
 
@@ -173,7 +174,8 @@ class ExecutableChecker:
         self, prop: Property, *, engine: str = "bdd", bound: int = 30, budget: float = 10.0
     ) -> CheckResult:
         started = time.monotonic()
-        smv = check_model(self.model, (prop,), from_any=prop.from_any)
+        fair = prop.kind is not PropertyKind.INVAR
+        smv = check_model(self.model, (prop,), from_any=prop.from_any, fair=fair)
         ident = dict(smv.specs)[prop.name]
         bmc = engine == "bmc" and prop.kind is PropertyKind.LTL
         if bmc:
@@ -189,7 +191,9 @@ class ExecutableChecker:
 
     def deadlocks(self, *, from_any: bool = False, budget: float = 10.0) -> CheckResult:
         started = time.monotonic()
-        smv = check_model(self.model, (), from_any=from_any, deadlock_spec="_no_deadlock")
+        smv = check_model(
+            self.model, (), from_any=from_any, fair=False, deadlock_spec="_no_deadlock"
+        )
         try:
             command = "check_invar -P _no_deadlock"
             answer = self.executable.ask_about(self.model, smv, "go", command, budget)

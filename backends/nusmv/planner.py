@@ -64,7 +64,9 @@ class NusmvPlanner:
                 error.kind, explain_error(smv, self.model, error.message)
             ) from None
         except Cancelled as stop:
-            reason = f"{stop.reason} (no plan of up to {proven[0]} steps)"
+            reason = stop.reason
+            if proven[0] >= 0:
+                reason += f" (no plan of up to {proven[0]} steps)"
             return self._result(PlanStatus.UNKNOWN, problem, max(proven[0], 0), started, reason)
         if steps is None:
             reason = f"no plan of at most {problem.max_steps} steps"

@@ -128,7 +128,9 @@ class _Session:
         spec = found.expr
         if found.type == prop.propTypes["Invariant"]:
             spec = prop.ag(spec)
-        starts = fsm.init & fsm.fair_states
+        starts = fsm.init
+        if found.type != prop.propTypes["Invariant"]:
+            starts = starts & fsm.fair_states  # fair CTL: unfair starts satisfy anything
         satisfying = mc.eval_ctl_spec(fsm, spec)
         bad = starts & ~satisfying
         if bad.is_false():

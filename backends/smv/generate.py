@@ -74,6 +74,7 @@ class _Builder:
         self.names = NameMap()
         self.stutter = stutter
         self.defines: list[dict[str, str]] = []
+        self.deadlock_ident = "FALSE"
         self.extra_variables: list[dict[str, str]] = []
         """Helper state variables (a completion's "has fired")."""
         for domain in system.domains.values():
@@ -237,9 +238,10 @@ class _Builder:
             if urgent is not None and t.kind is not TransitionKind.AUTOMATIC:
                 enabled = f"(!{urgent} & {enabled})"
             parts.append(f"!{enabled}")
-        return self.define(
+        self.deadlock_ident = self.define(
             "_deadlock", " & ".join(parts) or "TRUE", "no transition can be taken here"
         )
+        return self.deadlock_ident
 
     def render(
         self,
@@ -251,6 +253,7 @@ class _Builder:
         specs: list[dict[str, str]],
         justice: list[str],
         semantics: str,
+        usage: Sequence[str] = (),
     ) -> str:
         variables = [
             {"ident": self.var(n), "type": self.type_of(n), "comment": ""}
@@ -272,6 +275,7 @@ class _Builder:
             source=self.model.source or self.model.name,
             renamed=renamed,
             semantics=semantics,
+            usage=usage,
             variables=variables,
             transitions=[
                 {
@@ -310,16 +314,19 @@ def check_model(
     properties: Sequence[Property] = (),
     *,
     from_any: bool = False,
+    fair: bool = True,
     deadlock_spec: str | None = None,
 ) -> SmvModel:
-    """The open-loop system (SEMANTICS §5) with the model's fairness and these properties."""
+    """The open-loop system (SEMANTICS §5) with these properties, and with `fair` the
+    model's fairness assumptions (which concern CTL and LTL: an invariant is about every
+    reachable state, fair or not)."""
     system = System(model, spontaneous=True)
     b = _Builder(system, stutter=True)
     transitions = system.transitions
     steps = b.steps(transitions)
     justice = [
         b.define(f"_fair_{i + 1}", b.text(f), "fairness assumption")
-        for i, f in enumerate(model.fairness)
+        for i, f in enumerate(model.fairness if fair else ())
     ]
     specs = []
     for prop in properties:
@@ -333,7 +340,7 @@ def check_model(
             {
                 "keyword": "INVARSPEC",
                 "ident": ident,
-                "text": "!_deadlock",
+                "text": f"!{b.deadlock_ident}",
                 "comment": "no reachable state where nothing can happen",
             }
         )
@@ -403,6 +410,10 @@ def plan_model(model: Model, problem: PlanningProblem) -> SmvModel:
         specs=specs,
         justice=[],
         semantics="A counterexample to 'plan' is a plan: one transition per step.",
+        usage=(
+            f"A shortest plan of at most {problem.max_steps} steps: NuSMV -bmc -bmc_length"
+            f" {problem.max_steps} FILE (BMC tries 0, 1, 2, ... steps and stops at the first).",
+        ),
     )
     return b.result(text, transitions, specs, ["plan"])
 
