@@ -48,4 +48,5 @@ def _location(model: Model, kind: str, name: str) -> str:
     location = found[0] if found else None
     if location is None or location.line is None:
         return ""
-    return f" at {location.file}:{location.line}:{location.column}"
+    column = f":{location.column}" if location.column is not None else ""
+    return f" at {location.file}:{location.line}{column}"

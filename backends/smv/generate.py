@@ -364,7 +364,11 @@ def _spec_text(b: _Builder, prop: Property) -> tuple[str, str]:
         return "INVARSPEC", b.text(prop.predicate)
     assert prop.formula is not None
     keyword = "CTLSPEC" if prop.kind is PropertyKind.CTL else "LTLSPEC"
-    return keyword, formula_text(b.names, prop.formula)
+    text = formula_text(b.names, prop.formula)
+    if isinstance(prop.formula, Const) and prop.kind is PropertyKind.LTL:
+        # NuSMV 2.5.4's BMC aborts on a bare TRUE or FALSE; for a constant, G c is the same
+        text = f"G {text}"
+    return keyword, text
 
 
 def plan_model(model: Model, problem: PlanningProblem) -> SmvModel:
@@ -426,20 +430,25 @@ def _falsifies(b: _Builder, t: CompiledTransition, goal: Expr) -> Expr:
     return _conjunction([t.transition.full_guard, _disjunction(options)])
 
 
+def _is(expr: Expr, value: bool) -> bool:
+    """`expr` is the constant `value` (not merely equal to it: `Const(1) == Const(True)`)."""
+    return isinstance(expr, Const) and expr.value is value
+
+
 def _differs(variable: Var, value: Expr) -> Expr:
-    if value == Const(True):
+    if _is(value, True):
         return Not(variable)
-    if value == Const(False):
+    if _is(value, False):
         return variable
     return Binary("!=", variable, value)
 
 
 def _conjunction(parts: Sequence[Expr]) -> Expr:
-    return _join("&&", [p for p in parts if p != Const(True)], Const(True))
+    return _join("&&", [p for p in parts if not _is(p, True)], Const(True))
 
 
 def _disjunction(parts: Sequence[Expr]) -> Expr:
-    return _join("||", [p for p in parts if p != Const(False)], Const(False))
+    return _join("||", [p for p in parts if not _is(p, False)], Const(False))
 
 
 def _join(op: str, parts: list[Expr], empty: Expr) -> Expr:
