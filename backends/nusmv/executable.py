@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from seqplan.backends.nusmv.messages import explain_error
+from seqplan.backends.nusmv.planner import bmc_result, judged_plan
 from seqplan.backends.nusmv.process import BackendError, NusmvUserError
 from seqplan.backends.nusmv.traces import RawStep, close_loop, to_lasso
 from seqplan.backends.protocol import CheckResult, Verdict
@@ -29,10 +30,7 @@ from seqplan.planning import (
     Plan,
     PlanningProblem,
     PlanResult,
-    PlanStats,
     PlanStatus,
-    dependencies,
-    replay,
 )
 from seqplan.system import System
 
@@ -245,15 +243,7 @@ class ExecutablePlanner:
         except TimeoutError as error:
             return self._result(PlanStatus.UNKNOWN, problem, 0, started, str(error))
         if answer.holds is False and answer.steps is not None:
-            lasso = to_lasso(smv, answer.steps, loops=False)
-            judged = replay(self.system, problem, lasso.plan.steps)
-            if not judged.ok:
-                raise AssertionError(f"{self.name}'s plan does not replay: {judged.reason}")
-            plan = Plan(
-                lasso.plan.initial,
-                lasso.plan.steps,
-                dependencies(self.system, lasso.plan.transitions),
-            )
+            plan = judged_plan(self.system, problem, smv, answer.steps, self.name)
             return self._result(PlanStatus.FOUND, problem, len(plan.steps), started, plan=plan)
         reason = f"no plan of at most {problem.max_steps} steps"
         return self._result(PlanStatus.NO_PLAN, problem, problem.max_steps, started, reason)
@@ -267,12 +257,4 @@ class ExecutablePlanner:
         reason: str = "",
         plan: Plan | None = None,
     ) -> PlanResult:
-        stats = PlanStats(
-            problem.mode,
-            horizon,
-            time.monotonic() - started,
-            proven_shortest=status is not PlanStatus.UNKNOWN,
-            backend=self.name,
-            detail=f"{self.name} BMC",
-        )
-        return PlanResult(status, stats, plan, reason)
+        return bmc_result(status, problem, horizon, started, self.name, reason, plan)

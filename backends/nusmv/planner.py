@@ -10,11 +10,12 @@ before it is returned.
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 
 from seqplan.backends.nusmv.messages import explain_error
 from seqplan.backends.nusmv.process import Cancelled, NusmvProcess, NusmvUserError
-from seqplan.backends.nusmv.traces import to_lasso
-from seqplan.backends.smv.generate import plan_model
+from seqplan.backends.nusmv.traces import RawStep, to_lasso
+from seqplan.backends.smv.generate import SmvModel, plan_model
 from seqplan.model import Model
 from seqplan.planning import (
     Plan,
@@ -71,15 +72,7 @@ class NusmvPlanner:
         if steps is None:
             reason = f"no plan of at most {problem.max_steps} steps"
             return self._result(PlanStatus.NO_PLAN, problem, length, started, reason)
-        lasso = to_lasso(smv, steps, loops=False)
-        judged = replay(self.system, problem, lasso.plan.steps)
-        if not judged.ok:
-            raise AssertionError(f"NuSMV's plan does not replay: {judged.reason}")
-        plan = Plan(
-            lasso.plan.initial,
-            lasso.plan.steps,
-            dependencies(self.system, lasso.plan.transitions),
-        )
+        plan = judged_plan(self.system, problem, smv, steps, "NuSMV")
         return self._result(PlanStatus.FOUND, problem, length, started, plan=plan)
 
     def _result(
@@ -91,12 +84,37 @@ class NusmvPlanner:
         reason: str = "",
         plan: Plan | None = None,
     ) -> PlanResult:
-        stats = PlanStats(
-            problem.mode,
-            horizon,
-            time.monotonic() - started,
-            proven_shortest=status is not PlanStatus.UNKNOWN,
-            backend=self.name,
-            detail="NuSMV BMC, one transition per step",
-        )
-        return PlanResult(status, stats, plan, reason)
+        return bmc_result(status, problem, horizon, started, self.name, reason, plan)
+
+
+def judged_plan(
+    system: System, problem: PlanningProblem, smv: SmvModel, steps: Sequence[RawStep], who: str
+) -> Plan:
+    """A counterexample as a plan, replayed (a plan that does not replay is our bug)."""
+    lasso = to_lasso(smv, steps, loops=False)
+    judged = replay(system, problem, lasso.plan.steps)
+    if not judged.ok:
+        raise AssertionError(f"{who}'s plan does not replay: {judged.reason}")
+    transitions = lasso.plan.transitions
+    return Plan(lasso.plan.initial, lasso.plan.steps, dependencies(system, transitions))
+
+
+def bmc_result(
+    status: PlanStatus,
+    problem: PlanningProblem,
+    horizon: int,
+    started: float,
+    backend: str,
+    reason: str = "",
+    plan: Plan | None = None,
+) -> PlanResult:
+    """A BMC answer: found or no plan are proven (shortest, or none within the bound)."""
+    stats = PlanStats(
+        problem.mode,
+        horizon,
+        time.monotonic() - started,
+        proven_shortest=status is not PlanStatus.UNKNOWN,
+        backend=backend,
+        detail=f"{backend} BMC, one transition per step",
+    )
+    return PlanResult(status, stats, plan, reason)
