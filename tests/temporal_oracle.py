@@ -36,8 +36,8 @@ from functools import cached_property
 from hypothesis import strategies as st
 
 from seqplan import Model
-from seqplan.domains import Value
-from seqplan.expr import TRUE, Const, Expr
+from seqplan.domains import BoolDomain, EnumDomain, Value
+from seqplan.expr import TRUE, Binary, Const, Expr, Var
 from seqplan.model import TransitionKind
 from seqplan.system import System, compile_expr
 from seqplan.temporal import (
@@ -597,3 +597,26 @@ def formulas(draw: st.DrawFn, atoms: list[Expr], logic: str, depth: int) -> Form
         op = draw(st.sampled_from(["&&", "||", "->", "<->"]))
         return connect(op, draw(below), draw(below))
     return negate(draw(below))
+
+
+def model_atoms(model: Model) -> list[Expr]:
+    """Simple predicates over the model's variables: `x`, `x == v`, `x <= v`, `x != v`."""
+    found: list[Expr] = []
+    for name, variable in model.variables.items():
+        domain = variable.domain
+        if isinstance(domain, BoolDomain):
+            found.append(Var(name))
+        elif isinstance(domain, EnumDomain):
+            values = domain.values()
+            found += [
+                Binary("==", Var(name), Const(values[0])),
+                Binary("!=", Var(name), Const(values[-1])),
+            ]
+        else:
+            values = domain.values()
+            found += [
+                Binary("<=", Var(name), Const(values[1])),
+                Binary("==", Var(name), Const(values[0])),
+                Binary(">=", Var(name), Const(values[-2])),
+            ]
+    return found

@@ -33,7 +33,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from long_planning_models import long_planning_cases
 from planning_models import planning_cases
-from temporal_oracle import FairCtl, Kripke, formulas, kripke, ltl_holds
+from temporal_oracle import FairCtl, Kripke, formulas, kripke, ltl_holds, model_atoms
 
 from seqplan import Model, load_model_text
 from seqplan.backends.nusmv.checker import NusmvChecker
@@ -41,8 +41,8 @@ from seqplan.backends.nusmv.executable import ExecutableChecker, NusmvExecutable
 from seqplan.backends.nusmv.process import NusmvProcess, nusmv_available
 from seqplan.backends.protocol import CheckResult, Verdict
 from seqplan.backends.smv.generate import NO_TRANSITION
-from seqplan.domains import BoolDomain, EnumDomain, Value
-from seqplan.expr import Binary, Const, Expr, Not, Var, format_expr
+from seqplan.domains import Value
+from seqplan.expr import Binary, Not, format_expr
 from seqplan.model import Property, PropertyKind, TransitionKind
 from seqplan.planning import Plan
 from seqplan.system import System, compile_expr
@@ -67,29 +67,6 @@ def process() -> Iterator[NusmvProcess]:
 
 
 # cases ---------------------------------------------------------------------------------------
-
-
-def model_atoms(model: Model) -> list[Expr]:
-    """Simple predicates over the model's variables: `x`, `x == v`, `x <= v`, `x != v`."""
-    found: list[Expr] = []
-    for name, variable in model.variables.items():
-        domain = variable.domain
-        if isinstance(domain, BoolDomain):
-            found.append(Var(name))
-        elif isinstance(domain, EnumDomain):
-            values = domain.values()
-            found += [
-                Binary("==", Var(name), Const(values[0])),
-                Binary("!=", Var(name), Const(values[-1])),
-            ]
-        else:
-            values = domain.values()
-            found += [
-                Binary("<=", Var(name), Const(values[1])),
-                Binary("==", Var(name), Const(values[0])),
-                Binary(">=", Var(name), Const(values[-2])),
-            ]
-    return found
 
 
 @st.composite

@@ -31,12 +31,12 @@ from temporal_oracle import (
     kripke,
     ltl_check,
     ltl_holds,
+    model_atoms,
     temporal_operators,
 )
 
 from seqplan import Model, PropertyKind, load_model, load_model_text
 from seqplan.backends.explicit import ExplicitChecker
-from seqplan.domains import BoolDomain, EnumDomain
 from seqplan.expr import TRUE, Binary, Const, Expr, Not, Var
 from seqplan.temporal import (
     CTL_UNARY,
@@ -701,24 +701,6 @@ def common(draw: st.DrawFn, atoms: list[Expr], depth: int) -> tuple[Formula, For
     p = predicate()
     c, ltl = draw(below)
     return connect(shape, p, c), connect(shape, p, ltl)
-
-
-def model_atoms(model: Model) -> list[Expr]:
-    """Simple predicates over the model's variables: `x`, `x == v`, `x <= v`."""
-    found: list[Expr] = []
-    for name, variable in model.variables.items():
-        domain = variable.domain
-        if isinstance(domain, BoolDomain):
-            found.append(Var(name))
-        elif isinstance(domain, EnumDomain):
-            found += [Binary("==", Var(name), Const(v)) for v in domain.values()[:2]]
-        else:
-            values = domain.values()
-            found += [
-                Binary("<=", Var(name), Const(values[1])),
-                Binary("==", Var(name), Const(values[0])),
-            ]
-    return found
 
 
 @RANDOM

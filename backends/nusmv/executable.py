@@ -27,7 +27,6 @@ from seqplan.backends.protocol import CheckResult, Verdict
 from seqplan.backends.smv.generate import SmvModel, check_model, plan_model
 from seqplan.model import Model, Property, PropertyKind
 from seqplan.planning import (
-    Plan,
     PlanningProblem,
     PlanResult,
     PlanStatus,
@@ -241,20 +240,13 @@ class ExecutablePlanner:
         try:
             answer = self.executable.ask_about(self.model, smv, "go_bmc", command, problem.budget)
         except TimeoutError as error:
-            return self._result(PlanStatus.UNKNOWN, problem, 0, started, str(error))
+            return bmc_result(PlanStatus.UNKNOWN, problem, 0, started, self.name, str(error))
         if answer.holds is False and answer.steps is not None:
             plan = judged_plan(self.system, problem, smv, answer.steps, self.name)
-            return self._result(PlanStatus.FOUND, problem, len(plan.steps), started, plan=plan)
+            return bmc_result(
+                PlanStatus.FOUND, problem, len(plan.steps), started, self.name, plan=plan
+            )
         reason = f"no plan of at most {problem.max_steps} steps"
-        return self._result(PlanStatus.NO_PLAN, problem, problem.max_steps, started, reason)
-
-    def _result(
-        self,
-        status: PlanStatus,
-        problem: PlanningProblem,
-        horizon: int,
-        started: float,
-        reason: str = "",
-        plan: Plan | None = None,
-    ) -> PlanResult:
-        return bmc_result(status, problem, horizon, started, self.name, reason, plan)
+        return bmc_result(
+            PlanStatus.NO_PLAN, problem, problem.max_steps, started, self.name, reason
+        )

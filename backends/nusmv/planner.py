@@ -68,23 +68,13 @@ class NusmvPlanner:
             reason = stop.reason
             if proven[0] >= 0:
                 reason += f" (no plan of up to {proven[0]} steps)"
-            return self._result(PlanStatus.UNKNOWN, problem, max(proven[0], 0), started, reason)
+            horizon = max(proven[0], 0)
+            return bmc_result(PlanStatus.UNKNOWN, problem, horizon, started, self.name, reason)
         if steps is None:
             reason = f"no plan of at most {problem.max_steps} steps"
-            return self._result(PlanStatus.NO_PLAN, problem, length, started, reason)
+            return bmc_result(PlanStatus.NO_PLAN, problem, length, started, self.name, reason)
         plan = judged_plan(self.system, problem, smv, steps, "NuSMV")
-        return self._result(PlanStatus.FOUND, problem, length, started, plan=plan)
-
-    def _result(
-        self,
-        status: PlanStatus,
-        problem: PlanningProblem,
-        horizon: int,
-        started: float,
-        reason: str = "",
-        plan: Plan | None = None,
-    ) -> PlanResult:
-        return bmc_result(status, problem, horizon, started, self.name, reason, plan)
+        return bmc_result(PlanStatus.FOUND, problem, length, started, self.name, plan=plan)
 
 
 def judged_plan(
