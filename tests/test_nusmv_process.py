@@ -4,7 +4,10 @@ the next call, and a crash or a rejected model is an error with NuSMV's message.
 from __future__ import annotations
 
 import os
+import select
 import signal
+import subprocess
+import sys
 import threading
 import time
 from dataclasses import replace
@@ -144,3 +147,45 @@ def test_nusmv_complaints_name_the_model_and_the_transition() -> None:
     assert line is not None
     assert f"controlled robot.close at {line.file}:{line.line}:{line.column}" in message
     assert ".smv" not in message
+
+
+CALLER = """
+import sys
+sys.path.insert(0, sys.argv[1])
+from bolt_cell import bolt_cell
+from seqplan.backends.nusmv.process import NusmvProcess
+from seqplan.backends.smv.generate import check_model
+from seqplan.model import Property, PropertyKind
+from seqplan.query import resolve_predicate
+
+model, goal = bolt_cell(3, 6)  # unguarded, its reachable states take NuSMV minutes
+holds = Property("p", PropertyKind.INVAR, "", predicate=resolve_predicate(model, goal + " || true"))
+smv = check_model(model, [holds])
+process = NusmvProcess()
+conn = process._ensure()
+conn.send(("load", smv.text))
+conn.recv()
+conn.send(("ctl", smv.specs[0][1], False))  # the worker is busy with this for minutes
+print(process._process.pid, flush=True)
+conn.recv()
+"""
+
+
+def test_the_worker_dies_with_a_caller_that_is_killed() -> None:
+    """Even in one long NuSMV computation, which reads no request and sends no report."""
+    caller = subprocess.Popen(
+        [sys.executable, "-c", CALLER, str(ROOT / "benchmarks")],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    assert caller.stdout is not None
+    worker = int(caller.stdout.readline())
+    watch = os.pidfd_open(worker)
+    try:
+        caller.kill()
+        caller.wait(timeout=10)
+        ended, _, _ = select.select([watch], [], [], 10)  # readable once the worker is gone
+        assert ended, "the worker outlived its caller"
+    finally:
+        os.close(watch)
+        caller.stdout.close()

@@ -23,6 +23,7 @@ Step = tuple[dict[str, str], dict[str, str]]
 
 def serve(conn: Connection, log_path: str) -> None:
     """Answer requests until the pipe closes."""
+    _die_with_parent()
     log = os.open(log_path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
     os.dup2(log, 1)
     os.dup2(log, 2)
@@ -44,6 +45,20 @@ def serve(conn: Connection, log_path: str) -> None:
             said = _printed_since(log_path, offset)
             message = "; ".join(part for part in (_message(error), said) if part)
             conn.send(("error", type(error).__name__, message, traceback.format_exc()))
+
+
+def _die_with_parent() -> None:
+    """On Linux, the kernel kills this process when its parent dies (PR_SET_PDEATHSIG), so a
+    long BMC run does not outlive a caller that was killed."""
+    if not sys.platform.startswith("linux"):
+        return
+    import ctypes
+    import signal
+
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # 1: PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        return
 
 
 def _printed_since(path: str, offset: int) -> str:
