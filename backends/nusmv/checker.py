@@ -108,6 +108,10 @@ class NusmvChecker:
             holds, steps = self.process.request(
                 "ctl", DEADLOCK, False, deadline=started + budget, model=smv.text
             )
+        except NusmvUserError as error:
+            raise NusmvUserError(
+                error.kind, explain_error(smv, self.model, error.message)
+            ) from None
         except Cancelled:
             return CheckResult(Verdict.UNKNOWN, time.monotonic() - started, 0, method="bdd")
         if holds:
