@@ -16,7 +16,7 @@ from dataclasses import replace
 
 from seqplan.backends.nusmv.messages import explain_error
 from seqplan.backends.nusmv.process import Cancelled, NusmvProcess, NusmvUserError
-from seqplan.backends.nusmv.traces import Lasso, close_loop, to_lasso
+from seqplan.backends.nusmv.traces import Lasso, close_loop, shortest_lasso, to_lasso
 from seqplan.backends.protocol import CheckResult, Verdict
 from seqplan.backends.smv.generate import SmvModel, check_model
 from seqplan.expr import Expr
@@ -83,7 +83,7 @@ class NusmvChecker:
                         Verdict.UNKNOWN, time.monotonic() - started, length, method="bmc"
                     )
                 lasso = close_loop(self.system, to_lasso(smv, steps, loops=False), loop)
-                return self._result(Verdict.VIOLATED, started, lasso, "bmc")
+                return self._result(Verdict.VIOLATED, started, self._shorter(prop, lasso), "bmc")
             op = "ltl" if prop.kind is PropertyKind.LTL else "ctl"
             args = (ident,) if op == "ltl" else (ident, _existential(prop))
             holds, steps = self.process.request(*(op, *args), deadline=deadline, model=smv.text)
@@ -97,8 +97,10 @@ class NusmvChecker:
         verdict = Verdict.HOLDS if holds else Verdict.VIOLATED
         if steps is None:
             return CheckResult(verdict, time.monotonic() - started, 0, method="bdd")
-        result = self._result(verdict, started, to_lasso(smv, steps), "bdd")
-        return replace(result, witness=holds)
+        lasso = to_lasso(smv, steps)
+        if not holds:
+            lasso = self._shorter(prop, lasso)
+        return replace(self._result(verdict, started, lasso, "bdd"), witness=holds)
 
     def deadlocks(self, *, from_any: bool = False, budget: float = 10.0) -> CheckResult:
         """Whether some reachable state lets nothing happen; a path to one if so."""
@@ -124,6 +126,11 @@ class NusmvChecker:
         """The `InvariantChecker` protocol, by BDDs (`max_depth` is not needed)."""
         prop = Property("invariant", PropertyKind.INVAR, "", predicate=invariant, from_any=from_any)
         return self.check(prop, budget=budget)
+
+    def _shorter(self, prop: Property, lasso: Lasso) -> Lasso:
+        if prop.kind is not PropertyKind.LTL or prop.formula is None:
+            return lasso
+        return shortest_lasso(lasso, prop.formula, self.model.fairness)
 
     def _result(self, verdict: Verdict, started: float, lasso: Lasso, method: str) -> CheckResult:
         return CheckResult(

@@ -22,7 +22,7 @@ from pathlib import Path
 from seqplan.backends.nusmv.messages import explain_error
 from seqplan.backends.nusmv.planner import bmc_result, judged_plan
 from seqplan.backends.nusmv.process import BackendError, NusmvUserError
-from seqplan.backends.nusmv.traces import RawStep, close_loop, to_lasso
+from seqplan.backends.nusmv.traces import RawStep, close_loop, shortest_lasso, to_lasso
 from seqplan.backends.protocol import CheckResult, Verdict
 from seqplan.backends.smv.generate import SmvModel, check_model, plan_model
 from seqplan.model import Model, Property, PropertyKind
@@ -184,7 +184,7 @@ class ExecutableChecker:
             answer = self.executable.ask_about(self.model, smv, build, command, budget)
         except TimeoutError:
             return CheckResult(Verdict.UNKNOWN, time.monotonic() - started, 0, method=engine)
-        return _verdict(self.system, smv, answer, started, "bmc" if bmc else "bdd")
+        return _verdict(self.system, smv, answer, started, "bmc" if bmc else "bdd", prop)
 
     def deadlocks(self, *, from_any: bool = False, budget: float = 10.0) -> CheckResult:
         started = time.monotonic()
@@ -200,7 +200,12 @@ class ExecutableChecker:
 
 
 def _verdict(
-    system: System, smv: SmvModel, answer: Answer, started: float, method: str
+    system: System,
+    smv: SmvModel,
+    answer: Answer,
+    started: float,
+    method: str,
+    prop: Property | None = None,
 ) -> CheckResult:
     seconds = time.monotonic() - started
     if answer.holds is None:
@@ -211,6 +216,8 @@ def _verdict(
         verdict = Verdict.HOLDS if answer.holds else Verdict.VIOLATED
         return CheckResult(verdict, seconds, 0, method=method)
     lasso = close_loop(system, to_lasso(smv, answer.steps, loops=False), answer.loop_start)
+    if prop is not None and prop.kind is PropertyKind.LTL and prop.formula is not None:
+        lasso = shortest_lasso(lasso, prop.formula, system.model.fairness)
     return CheckResult(
         Verdict.VIOLATED,
         seconds,

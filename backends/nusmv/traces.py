@@ -13,9 +13,12 @@ from dataclasses import dataclass
 
 from seqplan.backends.smv.generate import NO_TRANSITION, SmvModel
 from seqplan.domains import Value
+from seqplan.expr import Expr
+from seqplan.lassos import holds_on_lasso
 from seqplan.model import TransitionKind
 from seqplan.planning import Plan, PlanStep
-from seqplan.system import State, System
+from seqplan.system import State, System, compile_expr
+from seqplan.temporal import Formula
 
 RawStep = tuple[Mapping[str, str], Mapping[str, str]]
 
@@ -76,3 +79,27 @@ def _transition_between(system: System, before: State, after: Mapping[str, Value
         if dict(after) in list(system.successors(t, before)):
             return t.name
     return NO_TRANSITION
+
+
+def shortest_lasso(lasso: Lasso, formula: Formula, fairness: Sequence[Expr]) -> Lasso:
+    """The shortest lasso inside an LTL counterexample that still is one.
+
+    NuSMV's BDD lassos are read without its tableau variables, so their loops often go
+    round more than once (and BMC's are shortest only in length, not in loop). Any state
+    the path visits twice closes a shorter lasso with the same steps; it is kept if the
+    formula still fails on it and its loop still meets every fairness assumption."""
+    if lasso.loop_start is None:
+        return lasso
+    states = lasso.plan.states()
+    fair = [compile_expr(f) for f in fairness]
+    for end in range(1, len(states)):
+        for start in range(end):
+            if states[start] != states[end] or (start, end) == (lasso.loop_start, len(states) - 1):
+                continue
+            loop = states[start:end]
+            if not all(any(f(s) for s in loop) for f in fair):
+                continue
+            if not holds_on_lasso(formula, states[: end + 1], start):
+                plan = Plan(lasso.plan.initial, lasso.plan.steps[:end])
+                return Lasso(plan, start)
+    return lasso
