@@ -293,7 +293,15 @@ def smv(
     loaded = _load(model, guards=not unguarded)
     if goal_text is None:
         if assignments:
-            raise ModelErrors([ModelError("--from needs --goal", None, "--from")])
+            raise ModelErrors(
+                [
+                    ModelError(
+                        "only with --goal: it sets the planning problem's start state",
+                        None,
+                        "--from",
+                    )
+                ]
+            )
         props = [p for p in loaded.properties if p.from_any == from_any]
         text = check_model(loaded, props, from_any=from_any).text
     else:
