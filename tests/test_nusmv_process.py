@@ -59,6 +59,25 @@ def test_one_worker_answers_every_property_and_plan() -> None:
         process.stop()
 
 
+def test_replans_from_other_states_reuse_the_loaded_model() -> None:
+    model = conveyor_robot()
+    planner = NusmvPlanner(model)
+    goal = resolve_predicate(model, "bin.full")
+    try:
+        first = planner.plan(PlanningProblem(model.initial_state(), goal))
+        assert first.plan is not None and len(first.plan.steps) == 14
+        halfway = first.plan.steps[6].state  # a replan from where the cell got to
+        again = planner.plan(PlanningProblem(halfway, goal))
+        assert again.plan is not None and len(again.plan.steps) == 14 - 7
+        assert again.plan.initial == halfway
+        assert planner.process.loads == 1
+        other = planner.plan(PlanningProblem(halfway, resolve_predicate(model, "robot.grip")))
+        assert other.status is PlanStatus.FOUND
+        assert planner.process.loads == 2  # another goal is another module
+    finally:
+        planner.process.stop()
+
+
 def test_a_budget_kills_the_worker_and_the_next_call_starts_a_new_one() -> None:
     model = conveyor_robot()
     planner = NusmvPlanner(model)

@@ -56,9 +56,10 @@ class NusmvPlanner:
                 smv.specs[0][1],
                 problem.max_steps,
                 False,
+                smv.plan_formula,
                 deadline=started + problem.budget,
                 progress=report,
-                model=smv.text,
+                model=smv.module,
             )
         except NusmvUserError as error:
             raise NusmvUserError(

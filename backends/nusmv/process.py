@@ -60,6 +60,8 @@ class NusmvProcess:
         self._cancel = threading.Event()
         self.starts = 0
         """How many worker processes were started (tests look)."""
+        self.loads = 0
+        """How many models were loaded into a worker."""
 
     def request(
         self,
@@ -76,6 +78,7 @@ class NusmvProcess:
             conn = self._ensure()
             if model is not None and model != self._loaded:
                 self._loaded = None
+                self.loads += 1
                 self._call(conn, ("load", model), deadline, None)
                 self._loaded = model
             return self._call(conn, (op, *args), deadline, progress)

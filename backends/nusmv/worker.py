@@ -172,16 +172,23 @@ class _Session:
     # SAT engine (bounded) ------------------------------------------------------------------
 
     def ltl_bmc(
-        self, conn: Connection, name: str, bound: int, loops: bool
+        self, conn: Connection, name: str, bound: int, loops: bool, formula: str = ""
     ) -> tuple[int, list[Step] | None, int | None]:
-        """The shortest counterexample up to `bound` (with `loops`: lassos too), reporting
-        each length proven free of one: (length, path, loop start) or (bound, None, None)."""
+        """The shortest counterexample up to `bound` (with `loops`: lassos too) to the
+        property `name`, or to `formula` (LTL text over the loaded module), reporting each
+        length proven free of one: (length, path, loop start) or (bound, None, None)."""
         from pynusmv.bmc import utils as bmc_utils
         from pynusmv.bmc.ltlspec import generate_ltl_problem
         from pynusmv.sat import Polarity, SatSolverFactory, SatSolverResult
 
         fsm = self._be_fsm()
-        expr = self._prop(name).expr
+        if formula:
+            from pynusmv.node import Node
+            from pynusmv.parser import parse_ltl_spec
+
+            expr = Node.from_ptr(parse_ltl_spec(formula))
+        else:
+            expr = self._prop(name).expr
         loop = bmc_utils.all_loopbacks() if loops else bmc_utils.no_loopback()
         for k in range(bound + 1):
             problem = generate_ltl_problem(fsm, expr, bound=k, loop=loop)

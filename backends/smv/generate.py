@@ -48,6 +48,11 @@ class SmvModel:
     """(variable name, its VAR) of the model's variables (not the helper variables)."""
     specs: tuple[tuple[str, str], ...]
     """(property name, SMV spec name) in the order of the module."""
+    module: str = ""
+    """For planning: the module without its start state and specification, the same for
+    every problem of one goal (what the worker loads, and keeps between replans)."""
+    plan_formula: str = ""
+    """For planning: the LTL formula whose counterexamples are the plans, start included."""
 
     def value_of(self, variable: str, text: str) -> Value:
         """A value as NuSMV prints it, in the model's terms."""
@@ -75,6 +80,7 @@ class _Builder:
         self.stutter = stutter
         self.defines: list[dict[str, str]] = []
         self.deadlock_ident = "FALSE"
+        self._invariants: list[str] | None = None
         self.extra_variables: list[dict[str, str]] = []
         """Helper state variables (a completion's "has fired")."""
         for domain in system.domains.values():
@@ -260,10 +266,12 @@ class _Builder:
             for n in self.system.domains
         ]
         variables += self.extra_variables
-        invariants = [
-            self.define(f"spec.{s.name}", self.text(s.predicate), f"specification {s.name}")
-            for s in self.system.specs
-        ]
+        if self._invariants is None:
+            self._invariants = [
+                self.define(f"spec.{s.name}", self.text(s.predicate), f"specification {s.name}")
+                for s in self.system.specs
+            ]
+        invariants = self._invariants
         renamed = [
             (name, ident)
             for kind in ("variable", "transition", "literal")
@@ -299,6 +307,8 @@ class _Builder:
         transitions: Sequence[CompiledTransition],
         specs: list[dict[str, str]],
         props: Sequence[str],
+        module: str = "",
+        plan_formula: str = "",
     ) -> SmvModel:
         return SmvModel(
             text=text,
@@ -306,6 +316,8 @@ class _Builder:
             transitions=tuple((t.name, self.names.smv("transition", t.name)) for t in transitions),
             variables=tuple((n, self.var(n)) for n in self.system.domains),
             specs=tuple(zip(props, (s["ident"] for s in specs), strict=True)),
+            module=module,
+            plan_formula=plan_formula,
         )
 
 
@@ -406,20 +418,33 @@ def plan_model(model: Model, problem: PlanningProblem) -> SmvModel:
             "comment": "a counterexample is a plan",
         }
     ]
+    semantics = "A counterexample to 'plan' is a plan: one transition per step."
+    title = f"model {model.name}: planning problem"
     text = b.render(
-        title=f"model {model.name}: planning problem",
+        title=title,
         init=init,
         steps=steps,
         transitions=transitions,
         specs=specs,
         justice=[],
-        semantics="A counterexample to 'plan' is a plan: one transition per step.",
+        semantics=semantics,
         usage=(
             f"A shortest plan of at most {problem.max_steps} steps: NuSMV -bmc -bmc_length"
             f" {problem.max_steps} FILE (BMC tries 0, 1, 2, ... steps and stops at the first).",
         ),
     )
-    return b.result(text, transitions, specs, ["plan"])
+    # the start state moves into the formula, so replans from elsewhere reuse the module
+    module = b.render(
+        title=title,
+        init="TRUE",
+        steps=steps,
+        transitions=transitions,
+        specs=[],
+        justice=[],
+        semantics=semantics,
+    )
+    formula = f"({init}) -> G !{final}"
+    return b.result(text, transitions, specs, ["plan"], module, formula)
 
 
 def _falsifies(b: _Builder, t: CompiledTransition, goal: Expr) -> Expr:
