@@ -18,12 +18,13 @@ import pytest
 from seqplan import Model, load_model
 from seqplan.backends.guards import guarded
 from seqplan.backends.nusmv.checker import NusmvChecker
+from seqplan.backends.nusmv.executable import ExecutablePlanner
 from seqplan.backends.nusmv.messages import explain_error
 from seqplan.backends.nusmv.planner import NusmvPlanner
 from seqplan.backends.nusmv.process import BackendError, Cancelled, NusmvProcess, NusmvUserError
 from seqplan.backends.protocol import Verdict
 from seqplan.backends.smv.generate import check_model, plan_model
-from seqplan.planning import Mode, PlanningProblem, PlanStatus
+from seqplan.planning import Mode, PlanningProblem, PlanResult, PlanStatus
 from seqplan.query import resolve_predicate
 
 ROOT = Path(__file__).parent.parent
@@ -208,3 +209,22 @@ def test_the_worker_dies_with_a_caller_that_is_killed() -> None:
     finally:
         os.close(watch)
         caller.stdout.close()
+
+
+def test_cancel_kills_a_running_executable() -> None:
+    model = conveyor_robot()
+    planner = ExecutablePlanner(model)
+    outcome: list[PlanResult] = []
+    thread = threading.Thread(target=lambda: outcome.append(planner.plan(long_problem(model, 60))))
+    thread.start()
+    assert planner.executable.busy.wait(timeout=30), "the executable never started"
+    planner.cancel()
+    thread.join(timeout=10)
+    assert not thread.is_alive()
+    (result,) = outcome
+    assert result.status is PlanStatus.UNKNOWN
+    assert result.reason == f"{planner.name} was cancelled"
+    again = planner.plan(
+        PlanningProblem(model.initial_state(), resolve_predicate(model, "robot.grip"))
+    )
+    assert again.status is PlanStatus.FOUND  # the next call runs as usual

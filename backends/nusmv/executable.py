@@ -14,6 +14,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 import xml.etree.ElementTree as ElementTree
 from dataclasses import dataclass
@@ -77,6 +78,18 @@ class NusmvExecutable:
             raise BackendError(HOW_TO_GET_ONE)
         self.path = found
         self.name = Path(found).name
+        self._lock = threading.Lock()
+        self._running: subprocess.Popen[str] | None = None
+        self._cancelled = threading.Event()
+        self.busy = threading.Event()
+        """Set while an executable runs (tests wait on it before they cancel)."""
+
+    def cancel(self) -> None:
+        """From another thread: kill the running executable; `ask` raises `TimeoutError`."""
+        self._cancelled.set()
+        with self._lock:
+            if self._running is not None:
+                self._running.kill()
 
     def ask_about(
         self, model: Model, smv: SmvModel, build: str, command: str, budget: float
@@ -107,24 +120,37 @@ class NusmvExecutable:
                     ]
                 )
             )
-            try:
-                done = subprocess.run(
-                    [self.path, "-source", str(script)],
-                    capture_output=True,
-                    text=True,
-                    timeout=budget,
-                    check=False,
-                    cwd=folder,
-                )
-            except subprocess.TimeoutExpired as error:
-                raise TimeoutError(f"{self.name} ran out of time ({budget:.1f} s)") from error
-            output = done.stdout + done.stderr
+            output = self._run([self.path, "-source", str(script)], folder, budget)
             _raise_on_error(output, model)
             steps, loop = parse_xml_trace(trace.read_text()) if trace.exists() else (None, None)
         verdicts = _VERDICT.findall(output)
         holds = None if not verdicts else verdicts[-1][1] == "true"
         bounds = [int(b) for b in _NO_CEX.findall(output)]
         return Answer(holds, steps, loop, output, max(bounds, default=0))
+
+    def _run(self, command: list[str], folder: str, budget: float) -> str:
+        """What the executable printed; `TimeoutError` when it ran out of time or was
+        cancelled (it is killed either way)."""
+        self._cancelled.clear()
+        with self._lock:
+            process = subprocess.Popen(
+                command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=folder
+            )
+            self._running = process
+        self.busy.set()
+        try:
+            output, _ = process.communicate(timeout=budget)
+        except subprocess.TimeoutExpired as error:
+            process.kill()
+            process.communicate()
+            raise TimeoutError(f"{self.name} ran out of time ({budget:.1f} s)") from error
+        finally:
+            with self._lock:
+                self._running = None
+            self.busy.clear()
+        if self._cancelled.is_set():
+            raise TimeoutError(f"{self.name} was cancelled")
+        return output
 
 
 def _raise_on_error(output: str, model: Path) -> None:
@@ -238,7 +264,8 @@ class ExecutablePlanner:
         self.name = self.executable.name
 
     def cancel(self) -> None:
-        """A running executable is only stopped by its budget."""
+        """From another thread: kill the running executable; the answer is `unknown`."""
+        self.executable.cancel()
 
     def plan(self, problem: PlanningProblem) -> PlanResult:
         started = time.monotonic()
