@@ -134,12 +134,12 @@ class NusmvExecutable:
         self._cancelled.clear()
         with self._lock:
             process = subprocess.Popen(
-                command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=folder
+                command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=folder
             )
             self._running = process
         self.busy.set()
         try:
-            output, _ = process.communicate(timeout=budget)
+            out, err = process.communicate(timeout=budget)  # apart: NuSMV interleaves them
         except subprocess.TimeoutExpired as error:
             process.kill()
             process.communicate()
@@ -150,7 +150,7 @@ class NusmvExecutable:
             self.busy.clear()
         if self._cancelled.is_set():
             raise TimeoutError(f"{self.name} was cancelled")
-        return output
+        return out + err
 
 
 def _raise_on_error(output: str, model: Path) -> None:
