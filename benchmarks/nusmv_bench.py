@@ -30,12 +30,9 @@ Prints a Markdown table (for docs/performance.md) and writes benchmarks/results/
 from __future__ import annotations
 
 import argparse
-import datetime
 import gc
 import itertools
 import json
-import os
-import platform
 import re
 import statistics
 import subprocess
@@ -44,11 +41,11 @@ import tempfile
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field, replace
-from importlib import metadata
 from pathlib import Path
 from typing import Any
 
 from bolt_cell import bolt_cell, expected_shortest, goal_expr, size_of
+from reporting import environment, fixed, ms, version
 
 from seqplan.backends.guards import guarded
 from seqplan.expr import Expr
@@ -194,10 +191,6 @@ def _build(point: Point) -> tuple[Model, Expr, Result]:
     return model, goal_expr(model, text), result
 
 
-def _ms(seconds: float) -> float:
-    return round(seconds * 1000.0, 3)
-
-
 def _repeat(
     plan: Callable[[PlanningProblem], PlanResult],
     system: System,
@@ -221,7 +214,7 @@ def _repeat(
             if index == 0:
                 record.status = "error"
             break
-        milliseconds = _ms(time.perf_counter() - started)
+        milliseconds = ms(time.perf_counter() - started)
         if index == 0:
             record.first_ms = milliseconds
             record.status = answer.status.value
@@ -263,7 +256,7 @@ def run_point(point: Point, settings: Settings) -> Result:
         gc.collect()
         started = time.perf_counter()
         planner = SatPlanner(model)
-        result.sat_construct_ms = _ms(time.perf_counter() - started)
+        result.sat_construct_ms = ms(time.perf_counter() - started)
     except Exception as error:
         result.error = f"SatPlanner: {type(error).__name__}: {error}"
         return result
@@ -367,10 +360,6 @@ def agreement(r: Result) -> Agreement:
 # ---- reporting -----------------------------------------------------------------------------
 
 
-def _f(value: float | None, digits: int = 1) -> str:
-    return "–" if value is None else f"{value:.{digits}f}"
-
-
 def _time(runs: Runs, budget: float, unit: str, first: bool = False) -> str:
     """The median (with the first call in brackets when `first`), or the timeout."""
     scale = 1.0 if unit == "ms" else 1000.0
@@ -382,9 +371,9 @@ def _time(runs: Runs, budget: float, unit: str, first: bool = False) -> str:
         return runs.status or "error"
     median = runs.median_ms if runs.median_ms is not None else runs.first_ms
     assert median is not None
-    text = _f(median / scale, digits)
+    text = fixed(median / scale, digits)
     if first and runs.first_ms is not None:
-        text += f" ({_f(runs.first_ms / scale, digits)})"
+        text += f" ({fixed(runs.first_ms / scale, digits)})"
     if runs.timeouts:
         text += f" (+{runs.timeouts} timeout)"
     return text
@@ -436,27 +425,6 @@ def _notes(settings: Settings) -> str:
     )
 
 
-def _environment() -> dict[str, Any]:
-    def version(package: str) -> str:
-        try:
-            return metadata.version(package)
-        except metadata.PackageNotFoundError:
-            return "not installed"
-
-    return {
-        "date": datetime.datetime.now().isoformat(timespec="seconds"),
-        "python": platform.python_version(),
-        "platform": platform.platform(),
-        "processor": platform.processor() or platform.machine(),
-        "cpus": os.cpu_count(),
-        "load_average": list(os.getloadavg()),
-        "python-sat": version("python-sat"),
-        "pynusmv": version("pynusmv"),
-        "nusmv": "2.5.4 (pynusmv's, MiniSat)",
-        "seqplan": version("seqplan"),
-    }
-
-
 def _json(
     results: Sequence[Result], settings: Settings, breakdowns: Sequence[dict[str, Any]]
 ) -> dict[str, Any]:
@@ -475,7 +443,7 @@ def _json(
         points.append(item)
     return {
         "benchmark": "nusmv_bench",
-        "environment": _environment(),
+        "environment": environment(pynusmv=version("pynusmv"), nusmv="2.5.4 (pynusmv's, MiniSat)"),
         "settings": asdict(settings),
         "points": points,
         "breakdown": list(breakdowns),
@@ -515,7 +483,7 @@ def breakdown(point: Point, budget: float) -> dict[str, Any]:
     out: dict[str, Any] = {"point": point.name, "bound": result.bound, "expected": result.expected}
     started = time.perf_counter()
     smv = plan_model(model, problem)
-    out["generate_smv_ms"] = _ms(time.perf_counter() - started)
+    out["generate_smv_ms"] = ms(time.perf_counter() - started)
     out["smv_chars"] = len(smv.text)
     name = smv.specs[0][1]
 
@@ -526,7 +494,7 @@ def breakdown(point: Point, budget: float) -> dict[str, Any]:
             gc.collect()
             begun = time.perf_counter()
             answer = process.request(*args, deadline=time.monotonic() + budget, **options)
-            return answer, _ms(time.perf_counter() - begun)
+            return answer, ms(time.perf_counter() - begun)
 
         _, out["worker_start_ms"] = timed("load", TINY_SMV)
         _, out["load_ms"] = timed("load", smv.text)
@@ -548,14 +516,14 @@ def breakdown(point: Point, budget: float) -> dict[str, Any]:
             out["length"] = None
             marks = [begun, *stamps]
         # refuting bounds 0, 1, ..., length - 1, then finding the plan (and its trace)
-        out["per_bound_ms"] = [_ms(b - a) for a, b in itertools.pairwise(marks)]
+        out["per_bound_ms"] = [ms(b - a) for a, b in itertools.pairwise(marks)]
         if out["length"] is None:
             # the profile would run out of time too
             return {**out, **_after(smv.text, name, result.bound, budget, profile=False)}
         gc.collect()
         begun = time.perf_counter()
         answer = NusmvPlanner(model, process).plan(problem)
-        out["planner_call_ms"] = _ms(time.perf_counter() - begun)
+        out["planner_call_ms"] = ms(time.perf_counter() - begun)
         out["planner_status"] = answer.status.value
     except Exception as error:
         out["error"] = f"{type(error).__name__}: {error}"
@@ -644,9 +612,9 @@ def profile_worker(model: str, name: str, bound: int, output: str) -> int:
     share = {group: round(seconds / total, 3) for group, seconds in groups.items()}
     share["other"] = round(1.0 - sum(share.values()), 3)
     answer = {
-        "load_ms": _ms(loaded - started),
-        "bmc_setup_and_bound_0_ms": _ms(ready - loaded),
-        "bmc_ms": _ms(total),
+        "load_ms": ms(loaded - started),
+        "bmc_setup_and_bound_0_ms": ms(ready - loaded),
+        "bmc_ms": ms(total),
         "length": length if steps is not None else None,
         "share": share,
     }
@@ -691,7 +659,7 @@ def _engines(text: str, ltl: str, bound: int, budget: float) -> list[dict[str, A
                 item["error"] = f"timeout > {budget:g} s"
                 found.append(item)
                 continue
-            item["wall_ms"] = _ms(time.perf_counter() - begun)
+            item["wall_ms"] = ms(time.perf_counter() - begun)
             said = ran.stdout + ran.stderr
             elapsed = re.findall(r"elapse: ([0-9.]+) seconds", said)
             if elapsed:

@@ -17,21 +17,18 @@ Prints a Markdown table (for docs/performance.md) and writes benchmarks/results/
 from __future__ import annotations
 
 import argparse
-import datetime
 import gc
 import json
-import os
-import platform
 import statistics
 import sys
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field, replace
-from importlib import metadata
 from pathlib import Path
 from typing import Any
 
 from bolt_cell import bolt_cell, expected_shortest, goal_expr, size_of
+from reporting import environment, fixed, ms
 
 from seqplan.backends.guards import guarded
 from seqplan.domains import Value
@@ -161,10 +158,6 @@ def _build(point: Point, guards: bool = True) -> tuple[Model, Expr, Result]:
     return model, goal_expr(model, text), result
 
 
-def _ms(seconds: float) -> float:
-    return round(seconds * 1000.0, 3)
-
-
 def _timed(plan: Callable[[PlanningProblem], PlanResult], problem: PlanningProblem) -> Any:
     gc.collect()
     started = time.perf_counter()
@@ -190,7 +183,7 @@ def _repeat(
             break
         if index == 0:
             first = answer
-            record.first_ms = _ms(seconds)
+            record.first_ms = ms(seconds)
             record.status = answer.status.value
             record.horizon = answer.stats.horizon
             record.proven = answer.stats.proven_shortest
@@ -201,7 +194,7 @@ def _repeat(
                 record.error = answer.reason
                 break
         else:
-            record.times_ms.append(_ms(seconds))
+            record.times_ms.append(ms(seconds))
     return record, first
 
 
@@ -228,7 +221,7 @@ def run_point(point: Point, settings: Settings, optimal: bool, guards: bool = Tr
         gc.collect()
         started = time.perf_counter()
         planner = SatPlanner(model)
-        result.encode_ms = _ms(time.perf_counter() - started)
+        result.encode_ms = ms(time.perf_counter() - started)
     except Exception as error:
         result.error = f"{type(error).__name__}: {error}"
         return result
@@ -268,10 +261,6 @@ def run_point(point: Point, settings: Settings, optimal: bool, guards: bool = Tr
 
 
 # ---- reporting -----------------------------------------------------------------------------
-
-
-def _f(value: float | None, digits: int = 1) -> str:
-    return "–" if value is None else f"{value:.{digits}f}"
 
 
 def _length(runs: Runs) -> str:
@@ -319,18 +308,18 @@ def results_table(results: Sequence[Result]) -> str:
                 f"length {_mark(ratio_ok) if r.ratio is not None else '?'}"
             )
         optimal_s = None if r.optimal.median_ms is None else r.optimal.median_ms / 1000
-        optimal_text = _f(optimal_s, 2)
+        optimal_text = fixed(optimal_s, 2)
         if r.optimal.status == PlanStatus.UNKNOWN.value:
             optimal_text = f"> {optimal_text}"
         proven = "" if r.optimal.proven or r.optimal.length is None else " (not proven)"
         if r.optimal.length is not None and r.optimal.length != r.expected_optimal:
             proven += f" (expected {r.expected_optimal}!)"
         lines.append(
-            f"| {r.point} | {r.transitions} / {r.specs} | {_f(r.encode_ms)} "
-            f"| {_f(r.fast.median_ms)} ({_f(r.fast.first_ms)}) "
+            f"| {r.point} | {r.transitions} / {r.specs} | {fixed(r.encode_ms)} "
+            f"| {fixed(r.fast.median_ms)} ({fixed(r.fast.first_ms)}) "
             f"| {_length(r.fast)} ({r.fast.horizon if r.fast.horizon is not None else '–'}) "
-            f"| {optimal_text} | {_length(r.optimal)}{proven} | {_f(r.ratio, 2)} "
-            f"| {_f(r.replan.median_ms)} ({r.replan_from_step if r.replan_from_step else '–'}) "
+            f"| {optimal_text} | {_length(r.optimal)}{proven} | {fixed(r.ratio, 2)} "
+            f"| {fixed(r.replan.median_ms)} ({r.replan_from_step if r.replan_from_step else '–'}) "
             f"| {_length(r.replan)} | {targets} |"
         )
     return "\n".join(lines)
@@ -343,25 +332,6 @@ def _targets_text() -> str:
         f"{TARGET_REPLAN_MS:g} ms median, fast plan ≤ {round((TARGET_RATIO - 1) * 100)} % "
         "longer than the optimum."
     )
-
-
-def _environment() -> dict[str, Any]:
-    def version(package: str) -> str:
-        try:
-            return metadata.version(package)
-        except metadata.PackageNotFoundError:
-            return "not installed"
-
-    return {
-        "date": datetime.datetime.now().isoformat(timespec="seconds"),
-        "python": platform.python_version(),
-        "platform": platform.platform(),
-        "processor": platform.processor() or platform.machine(),
-        "cpus": os.cpu_count(),
-        "load_average": list(os.getloadavg()),
-        "python-sat": version("python-sat"),
-        "seqplan": version("seqplan"),
-    }
 
 
 def _json(results: Sequence[Result], settings: Settings | None) -> dict[str, Any]:
@@ -377,7 +347,7 @@ def _json(results: Sequence[Result], settings: Settings | None) -> dict[str, Any
         points.append(item)
     return {
         "benchmark": "plan_bench",
-        "environment": _environment(),
+        "environment": environment(),
         "settings": None if settings is None else asdict(settings),
         "targets": {
             "fast_ms": TARGET_FAST_MS,
