@@ -18,7 +18,7 @@ from collections.abc import Iterator
 from seqplan.backends.protocol import CheckResult, Verdict
 from seqplan.domains import Value
 from seqplan.expr import Expr
-from seqplan.model import Model, TransitionKind
+from seqplan.model import Model
 from seqplan.planning import Plan, PlanStep
 from seqplan.system import State, System, compile_expr
 
@@ -62,10 +62,10 @@ class ExplicitChecker:
                 return CheckResult(Verdict.VIOLATED, seconds, len(trace.steps), trace, "explicit")
             if len(parent) > self.max_states or time.monotonic() - started > budget:
                 return CheckResult(Verdict.UNKNOWN, time.monotonic() - started, 0, None, "explicit")
-            for name, after in self._moves(state):
+            for t, after in self.system.moves(state):
                 after_key = self._key(after)
                 if after_key not in parent:
-                    parent[after_key] = (key, name)
+                    parent[after_key] = (key, t.name)
                     queue.append(after_key)
         return CheckResult(Verdict.HOLDS, time.monotonic() - started, len(parent), None, "explicit")
 
@@ -78,15 +78,6 @@ class ExplicitChecker:
             state = dict(zip(self.names, values, strict=True))
             if self.system.specs_hold(state):
                 yield state
-
-    def _moves(self, state: State) -> Iterator[tuple[str, dict[str, Value]]]:
-        urgent = bool(self.system.enabled_automatic(state))
-        for t in self.system.transitions:
-            if urgent and t.kind is not TransitionKind.AUTOMATIC:
-                continue
-            for after in self.system.successors(t, state):
-                if self.system.specs_hold(after):
-                    yield t.name, after
 
     def _key(self, state: State) -> Key:
         return tuple(state[n] for n in self.names)

@@ -174,6 +174,17 @@ class System:
     def enabled(self, transition: CompiledTransition, state: State) -> bool:
         return next(self.successors(transition, state), None) is not None
 
+    def moves(self, state: State) -> Iterator[tuple[CompiledTransition, dict[str, Value]]]:
+        """Every step the open loop may take from `state`: automatic transitions first (when
+        one is enabled, only they move), into states that violate no specification."""
+        urgent = bool(self.enabled_automatic(state))
+        for t in self.transitions:
+            if urgent and t.kind is not TransitionKind.AUTOMATIC:
+                continue
+            for after in self.successors(t, state):
+                if self.specs_hold(after):
+                    yield t, after
+
     def enabled_automatic(
         self, state: State, disabled: Iterable[str] = ()
     ) -> list[CompiledTransition]:

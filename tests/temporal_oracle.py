@@ -187,7 +187,8 @@ class Kripke:
 
 
 def _moves(system: System, state: dict[str, Value]) -> Iterator[dict[str, Value]]:
-    """As `ExplicitChecker._moves`: urgency of automatic transitions, specifications kept."""
+    """As `System.moves` (written again, so the oracle stays independent): urgency of
+    automatic transitions, specifications kept."""
     urgent = bool(system.enabled_automatic(state))
     for t in system.transitions:
         if urgent and t.kind is not TransitionKind.AUTOMATIC:

@@ -83,6 +83,14 @@ UNGUARDED = click.option(
 )
 
 
+START_VALUES = click.option(
+    "--from", "assignments", multiple=True, metavar="NAME=VALUE", help="Start value (repeatable)."
+)
+MAX_STEPS = click.option(
+    "--max-steps", type=click.IntRange(min=0), help="Bound (default: the model's)."
+)
+
+
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(package_name=_package, prog_name="seqplan")
 def cli() -> None:
@@ -121,10 +129,8 @@ def _start_state(model: Model, assignments: tuple[str, ...]) -> dict[str, Value]
 @cli.command()
 @click.argument("model", type=click.Path(dir_okay=False))
 @click.option("--goal", "goal_text", required=True, help="The goal, a predicate in full names.")
-@click.option(
-    "--from", "assignments", multiple=True, metavar="NAME=VALUE", help="Start value (repeatable)."
-)
-@click.option("--max-steps", type=click.IntRange(min=0), help="Bound (default: the model's).")
+@START_VALUES
+@MAX_STEPS
 @click.option("--optimal", is_flag=True, help="The fewest transitions, proven.")
 @click.option("--budget", type=click.FloatRange(min=0, min_open=True), help="Seconds to search.")
 @click.option(
@@ -271,10 +277,8 @@ def check(
 @cli.command()
 @click.argument("model", type=click.Path(dir_okay=False))
 @click.option("--goal", "goal_text", help="Write the planning problem for this goal.")
-@click.option(
-    "--from", "assignments", multiple=True, metavar="NAME=VALUE", help="Start value (repeatable)."
-)
-@click.option("--max-steps", type=click.IntRange(min=0), help="Bound (default: the model's).")
+@START_VALUES
+@MAX_STEPS
 @click.option("--from-any", is_flag=True, help="Checking model: start from any state.")
 @click.option("-o", "--output", type=click.Path(dir_okay=False), help="Write to this file.")
 @UNGUARDED

@@ -19,7 +19,6 @@ from seqplan.backends.nusmv.process import Cancelled, NusmvProcess, NusmvUserErr
 from seqplan.backends.nusmv.traces import Lasso, close_loop, shortest_lasso, to_lasso
 from seqplan.backends.protocol import CheckResult, Verdict
 from seqplan.backends.smv.generate import SmvModel, check_model
-from seqplan.expr import Expr
 from seqplan.model import Model, Property, PropertyKind
 from seqplan.system import System
 from seqplan.temporal import FNot, Formula, Unary, Until
@@ -59,14 +58,18 @@ class NusmvChecker:
         """Check one property; `together`: the properties written into the same module (so
         the worker loads it once for all of them)."""
         started = time.monotonic()
-        fair = prop.kind is not PropertyKind.INVAR
-        group = [p for p in together if _group(p) == _group(prop)] or [prop]
+        from_any, fair = _group(prop)
+        group = [p for p in together if _group(p) == (from_any, fair)] or [prop]
         if prop not in group:
             group.append(prop)
-        smv = self.smv(group, prop.from_any, fair)
+        smv = self.smv(group, from_any, fair)
         ident = dict(smv.specs)[prop.name]
         deadline = started + budget
         proven = [-1]
+
+        def report(k: int) -> None:
+            proven[0] = k
+
         try:
             if engine == "bmc" and prop.kind is PropertyKind.LTL:
                 length, steps, loop = self.process.request(
@@ -75,7 +78,7 @@ class NusmvChecker:
                     bound,
                     True,
                     deadline=deadline,
-                    progress=lambda k: proven.__setitem__(0, k),
+                    progress=report,
                     model=smv.text,
                 )
                 if steps is None:
@@ -119,13 +122,6 @@ class NusmvChecker:
         if holds:
             return CheckResult(Verdict.HOLDS, time.monotonic() - started, 0, method="bdd")
         return self._result(Verdict.VIOLATED, started, to_lasso(smv, steps, loops=False), "bdd")
-
-    def check_invariant(
-        self, invariant: Expr, *, from_any: bool, max_depth: int, budget: float
-    ) -> CheckResult:
-        """The `InvariantChecker` protocol, by BDDs (`max_depth` is not needed)."""
-        prop = Property("invariant", PropertyKind.INVAR, "", predicate=invariant, from_any=from_any)
-        return self.check(prop, budget=budget)
 
     def _shorter(self, prop: Property, lasso: Lasso) -> Lasso:
         if prop.kind is not PropertyKind.LTL or prop.formula is None:

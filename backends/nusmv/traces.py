@@ -15,7 +15,6 @@ from seqplan.backends.smv.generate import NO_TRANSITION, SmvModel
 from seqplan.domains import Value
 from seqplan.expr import Expr
 from seqplan.lassos import holds_on_lasso
-from seqplan.model import TransitionKind
 from seqplan.planning import Plan, PlanStep
 from seqplan.system import State, System, compile_expr
 from seqplan.temporal import Formula
@@ -72,13 +71,8 @@ def close_loop(system: System, lasso: Lasso, loop: int | None) -> Lasso:
 
 
 def _transition_between(system: System, before: State, after: Mapping[str, Value]) -> str:
-    urgent = bool(system.enabled_automatic(before))
-    for t in system.transitions:
-        if urgent and t.kind is not TransitionKind.AUTOMATIC:
-            continue
-        if dict(after) in list(system.successors(t, before)):
-            return t.name
-    return NO_TRANSITION
+    wanted = dict(after)
+    return next((t.name for t, found in system.moves(before) if found == wanted), NO_TRANSITION)
 
 
 def shortest_lasso(lasso: Lasso, formula: Formula, fairness: Sequence[Expr]) -> Lasso:
