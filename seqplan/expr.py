@@ -22,6 +22,11 @@ class Const:
 
     value: Value
     span: Span | None = field(default=None, compare=False, repr=False)
+    kind: type = field(init=False, repr=False)
+    """The value's type, so that equality tells `1` from `true` (Python's `1 == True`)."""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "kind", type(self.value))
 
 
 @dataclass(frozen=True)

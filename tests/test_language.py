@@ -264,3 +264,10 @@ def test_the_design_pages_example_reports_exactly_what_it_leaves_out() -> None:
             "unknown variable 'color' in the effects",
         ),
     ]
+
+
+def test_one_and_true_are_different_constants() -> None:
+    """Python says 1 == True; a model must not (an integer written 1 is no boolean)."""
+    assert Const(1) != Const(True) and Const(0) != Const(False)
+    assert Const(True) == Const(True, (0, 4))  # positions take no part in equality
+    assert len({Const(1), Const(True), Const(0), Const(False)}) == 4

@@ -455,25 +455,20 @@ def _falsifies(b: _Builder, t: CompiledTransition, goal: Expr) -> Expr:
     return _conjunction([t.transition.full_guard, _disjunction(options)])
 
 
-def _is(expr: Expr, value: bool) -> bool:
-    """`expr` is the constant `value` (not merely equal to it: `Const(1) == Const(True)`)."""
-    return isinstance(expr, Const) and expr.value is value
-
-
 def _differs(variable: Var, value: Expr) -> Expr:
-    if _is(value, True):
+    if value == Const(True):
         return Not(variable)
-    if _is(value, False):
+    if value == Const(False):
         return variable
     return Binary("!=", variable, value)
 
 
 def _conjunction(parts: Sequence[Expr]) -> Expr:
-    return _join("&&", [p for p in parts if not _is(p, True)], Const(True))
+    return _join("&&", [p for p in parts if p != Const(True)], Const(True))
 
 
 def _disjunction(parts: Sequence[Expr]) -> Expr:
-    return _join("||", [p for p in parts if not _is(p, False)], Const(False))
+    return _join("||", [p for p in parts if p != Const(False)], Const(False))
 
 
 def _join(op: str, parts: list[Expr], empty: Expr) -> Expr:
