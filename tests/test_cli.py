@@ -234,3 +234,15 @@ def test_check_unknown_or_unsupported_property_exits_2() -> None:
     assert sat.returncode == 2
     assert "the SAT backend checks invariants only, and motor_safe is CTL" in sat.stderr
     assert "Traceback" not in sat.stderr
+    built_in = run("check", "examples/conveyor_robot.yaml", "--operations", "--backend", "sat")
+    assert built_in.returncode == 2 and "op.move is CTL" in built_in.stderr
+    # not asked for by name, the model's CTL and LTL properties are skipped on SAT
+    all_of_them = run("check", "examples/conveyor_robot.yaml", "--backend", "sat", "--json")
+    verdicts = {r["property"]: r["verdict"] for r in json.loads(all_of_them.stdout)}
+    assert verdicts == {
+        "motor_safe": "skipped",
+        "delivers": "skipped",
+        "settles": "skipped",
+        "never_both": "holds",
+        "not_home_loaded": "violated",
+    }

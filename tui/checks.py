@@ -130,7 +130,8 @@ class Checks:
     ) -> None:
         self.model = model
         self.named = named
-        """Properties the user asked for by name: not checkable there is an error."""
+        """Properties asked for by name or as a built-in check: not checkable there is an
+        error, where the model's other CTL and LTL properties are only skipped."""
         self.backend = backend
         self.engine = engine
         self.depth = depth
@@ -190,7 +191,7 @@ class Checks:
         if prop.kind is not PropertyKind.INVAR or prop.predicate is None:
             why = f"the SAT backend checks invariants only, and {prop.name} is"
             why += f" {prop.kind.value.upper()}: use --backend nusmv (or auto)"
-            if prop.name in self.named or prop.name.startswith("op."):
+            if prop.name in self.named:
                 raise BackendError(why)
             return Outcome(prop, "skipped", 0.0, "sat", "CTL/LTL: use --backend nusmv or auto")
         self._sat = self._sat or SatChecker(self.model)

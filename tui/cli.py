@@ -260,7 +260,7 @@ def check(
         engine=engine,
         depth=depth if depth is not None else loaded.defaults.max_steps,
         budget=budget,
-        named=frozenset(names),
+        named=frozenset(names) | {p.name for p in chosen if p not in loaded.properties},
     )
     try:
         outcomes = checks.run(chosen)
