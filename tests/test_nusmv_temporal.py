@@ -141,7 +141,10 @@ def _connective(op: str, a: bool, b: bool) -> bool:
 
 def lasso_values(formula: Formula, states: Sequence[dict[str, Value]], loop: int) -> list[bool]:
     """The truth of an LTL formula at each position of the lasso word
-    states[0 .. n-1] (states[loop .. n-1])^ω, where states[n] == states[loop]."""
+    states[0 .. n-1] (states[loop .. n-1])^ω, where states[n] == states[loop].
+
+    Deliberately not `seqplan.lassos.holds_on_lasso`, which shortens the very counterexamples
+    checked here: G and R by duality, so the two do not share a mistake."""
     n = len(states) - 1
     after = [*range(1, n), loop]
 
