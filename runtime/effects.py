@@ -65,10 +65,13 @@ class ObservedEffect:
 
     effect: str
     step: int | None
-    """The plan step it was, or None when the plan did not wait for it."""
+    """The plan step it was (its earliest pending step), or None when the plan has none."""
     started: float
     """When its first write was seen; `at - started` is how long it took to be seen whole."""
     at: float
+    in_order: bool = True
+    """False when its step was not ready yet (effects out of order) or it had no step in a
+    running plan: the rest of the plan must be checked."""
 
 
 @dataclass(frozen=True)
@@ -158,11 +161,13 @@ def observe(
                 if system.model.variables[target].kind is not VarKind.MEASURED:
                     world[target] = value
             step = None
+            in_order = progress is None
             if progress is not None:
-                step = progress.awaited_step(entry.name)
+                step = progress.earliest_pending(entry.name)
                 if step is not None:
+                    in_order = progress.ready(step)
                     progress = progress.happened(step)
-            observed.append(ObservedEffect(entry.name, step, entry.started, now))
+            observed.append(ObservedEffect(entry.name, step, entry.started, now, in_order))
         running = still
         # One new effect explains some of what is left, then the loop goes round again.
         started = _best_new_effect(system, effects, world, seen_now, unexplained, running, progress)

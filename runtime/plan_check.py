@@ -35,7 +35,12 @@ def plan_still_reaches(
         steps.append(PlanStep(step.transition, after))
         current = after
     fired = {plan.steps[i].transition for i in done_steps}
-    rest = replace(problem, initial=state, completions=problem.completions - fired)
+    rest = replace(
+        problem,
+        initial=state,
+        completions=problem.completions - fired,
+        completion_choices=tuple(c for c in problem.completion_choices if not c & fired),
+    )
     return replay(system, rest, steps).ok
 
 

@@ -4,7 +4,9 @@ A plan is a partial order: a step may happen once the steps it depends on have h
 progress is a set of happened steps, not a position in a list. The runner takes controlled
 steps itself; effect and automatic steps are matched to what happens, always to the earliest
 pending step of that transition (a later step of the same transition depends on it anyway,
-since both write the same variables).
+since both write the same variables). That step need not be ready: the world may take its
+effects in another order than the plan (SEMANTICS §9, "effects out of order"); the caller
+then checks that the rest of the plan still reaches the goal.
 """
 
 from __future__ import annotations

@@ -23,7 +23,10 @@ class Taken:
     transition: str
     kind: TransitionKind
     step: int | None
-    """The plan step it was, or None (an automatic transition the plan did not wait for)."""
+    """The plan step it was, or None (an automatic transition the plan did not expect)."""
+    in_order: bool = True
+    """False for an automatic transition of a running plan that was not a ready step of it:
+    the rest of the plan must be checked."""
 
 
 @dataclass(frozen=True)
@@ -77,7 +80,7 @@ def settle(system: System, state: State, progress: PlanProgress | None, bound: i
     while True:
         fired: list[str] = []
         for transition in system.automatic:
-            step = None if progress is None else progress.awaited_step(transition.name)
+            step = None if progress is None else progress.earliest_pending(transition.name)
             after = successor(system, transition, state, _recorded(progress, step))
             if after is None and step is not None:
                 # Not as the plan recorded it (a free choice): then as it can, off plan.
@@ -86,9 +89,11 @@ def settle(system: System, state: State, progress: PlanProgress | None, bound: i
             if after is None:
                 continue
             state = after
+            in_order = progress is None
             if progress is not None and step is not None:
+                in_order = progress.ready(step)
                 progress = progress.happened(step)
-            taken.append(Taken(transition.name, transition.kind, step))
+            taken.append(Taken(transition.name, transition.kind, step, in_order))
             fired.append(transition.name)
         if not fired:
             return Stepped(state, progress, tuple(taken))

@@ -46,6 +46,14 @@ class TickResult:
     def state(self) -> State:
         return self.runner.state
 
+    @property
+    def off_plan(self) -> tuple[str, ...]:
+        """Effects and automatic transitions that happened where the running plan did not
+        expect them (out of order, or not in it): check the rest with `plan_still_reaches`."""
+        names = [o.effect for o in self.observed if not o.in_order]
+        names += [t.transition for t in self.taken if not t.in_order]
+        return tuple(dict.fromkeys(names))
+
 
 def tick(
     system: System,

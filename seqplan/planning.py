@@ -45,6 +45,9 @@ class PlanningProblem:
     goal: Expr = TRUE
     completions: frozenset[str] = frozenset()
     """Transitions (operations' automatic transitions) that must fire at some step."""
+    completion_choices: tuple[frozenset[str], ...] = ()
+    """Groups of transitions of which at least one must fire at some step: a variant
+    operation completes with any one of its variants (SEMANTICS §7)."""
     disabled: frozenset[str] = frozenset()
     """Transitions switched off: failed effects, unavailable resources' controlled ones."""
     frozen: frozenset[str] = frozenset()
@@ -135,6 +138,9 @@ def replay(
     missing = sorted(problem.completions - fired)
     if missing:
         return Replay(False, None, f"never fired: {', '.join(missing)}")
+    for choice in problem.completion_choices:
+        if not choice & fired:
+            return Replay(False, None, f"never fired any of: {', '.join(sorted(choice))}")
     return Replay(True)
 
 

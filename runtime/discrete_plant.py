@@ -1,0 +1,291 @@
+"""A plant without physics that runs any model: the model's effects are the world.
+
+The plant keeps a state of its own (what the world is), takes the goal values the engine
+sends, and lets each enabled effect with a timeout happen after a delay (fixed or random
+from a seed, always below the effect's timeout), applying all its writes to its own state
+and reporting the measured ones. The operations' and automatic transitions' writes to
+estimated variables are mirrored (never their goal writes: those are the controller's), so
+effects whose guards read the controller's memory still see it. A fault script can drop,
+delay or perform effects, freeze a resource and change measured values by itself.
+
+It serves every resource of the model through one driver; it runs on asyncio timers alone,
+so it goes as fast as virtual time lets it.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import random
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+from seqplan.domains import Value
+from seqplan.model import Model, TransitionKind, VarKind
+from seqplan.runtime.drivers import ControllerLink
+from seqplan.runtime.faults import Fault, FaultScript
+from seqplan.semantics import holds
+from seqplan.system import CompiledTransition, System
+
+SAFETY = 0.8
+"""A delay is at most this share of the effect's timeout: the plant is not the fault."""
+
+
+@dataclass
+class _Pending:
+    handle: asyncio.TimerHandle
+    due: float
+
+
+class DiscretePlant:
+    """The `Driver` of every resource of a model; see the module docstring."""
+
+    def __init__(self, model: Model, script: FaultScript | None = None, *, seed: int = 0) -> None:
+        self.model = model
+        self.script = script or FaultScript()
+        self.resources = tuple(r.name for r in model.resources)
+        self.system = System(model, spontaneous=True)
+        self.state: dict[str, Value] = dict(model.initial_state())
+        self.fired: list[Fault] = []
+        """Faults that have fired, in order (for tests and the summary)."""
+        self._random = random.Random(seed)
+        self._link: ControllerLink | None = None
+        self._loop: asyncio.AbstractEventLoop | None = None
+        self._t0 = 0.0
+        self._pending: dict[str, _Pending] = {}
+        self._dropped: dict[str, float | None] = {}
+        """Effect → until when it is dropped (None: for good)."""
+        self._extra: dict[str, float] = {}
+        self._frozen: dict[str, float | None] = {}
+        self._waiting_faults = [f for f in self.script.faults]
+        self._controller_seen = 0.0
+        self._lost_applied = False
+        self._timers: list[asyncio.TimerHandle] = []
+        self._effects = tuple(
+            t for t in self.system.transitions if t.kind is TransitionKind.EFFECT
+        )
+        self._mirrored = tuple(
+            t for t in self.system.transitions if t.kind is TransitionKind.AUTOMATIC
+        )
+
+    # the driver protocol -----------------------------------------------------------------
+
+    async def start(self, link: ControllerLink) -> None:
+        self._link = link
+        self._loop = asyncio.get_running_loop()
+        self._t0 = self._loop.time()
+        self._controller_seen = 0.0
+        link.report(self._measured())
+        for resource in self.resources:
+            link.alive(resource)
+        for fault in self._waiting_faults:
+            if fault.at is not None:
+                self._timers.append(self._loop.call_later(fault.at, self._fire, fault))
+        self._timers.append(self._loop.call_soon(self._heartbeat_loop))
+        self._after_change()
+
+    def send_goals(self, values: Mapping[str, Value]) -> None:
+        changed = False
+        for name, value in values.items():
+            resource = self.model.variables[name].resource
+            if resource is not None and self._is_frozen(resource):
+                continue
+            if self.state[name] != value:
+                self.state[name] = value
+                changed = True
+        if changed:
+            self._after_change()
+
+    def heartbeat(self) -> None:
+        self._controller_seen = self._now()
+        self._lost_applied = False
+
+    async def stop(self, *, controller_leaving: bool) -> None:
+        if controller_leaving:
+            self._controller_lost()
+        for timer in self._timers:
+            timer.cancel()
+        for pending in self._pending.values():
+            pending.handle.cancel()
+        self._pending.clear()
+        self._link = None
+
+    # the world ---------------------------------------------------------------------------
+
+    def _now(self) -> float:
+        return 0.0 if self._loop is None else self._loop.time() - self._t0
+
+    def _measured(self) -> dict[str, Value]:
+        return {
+            n: v for n, v in self.state.items() if self.model.variables[n].kind is VarKind.MEASURED
+        }
+
+    def _is_frozen(self, resource: str) -> bool:
+        if resource not in self._frozen:
+            return False
+        until = self._frozen[resource]
+        if until is not None and self._now() >= until:
+            del self._frozen[resource]
+            return False
+        return True
+
+    def _is_dropped(self, effect: str) -> bool:
+        if effect not in self._dropped:
+            return False
+        until = self._dropped[effect]
+        if until is not None and self._now() >= until:
+            del self._dropped[effect]
+            return False
+        return True
+
+    def _after_change(self) -> None:
+        """Mirror the controller's memory, fire conditional faults, (re)schedule effects."""
+        self._mirror()
+        for fault in list(self._waiting_faults):
+            if fault.when is not None and holds(fault.when, self.state):
+                self._fire(fault)
+        for effect in self._effects:
+            self._schedule(effect)
+
+    def _mirror(self) -> None:
+        for _ in range(self.model.defaults.livelock_bound):
+            moved = False
+            for t in self._mirrored:
+                for after in self.system.successors(t, self.state):
+                    writes = {
+                        n: after[n]
+                        for n in t.transition.writes
+                        if self.model.variables[n].kind is not VarKind.GOAL
+                        and after[n] != self.state[n]
+                    }
+                    if writes:
+                        self.state.update(writes)
+                        moved = True
+                    break
+            if not moved:
+                return
+
+    def _schedule(self, effect: CompiledTransition) -> None:
+        name = effect.name
+        enabled = self.system.enabled(effect, self.state)
+        pending = self._pending.get(name)
+        if not enabled or effect.transition.timeout is None or self._is_dropped(name):
+            if pending is not None:
+                pending.handle.cancel()
+                del self._pending[name]
+            return
+        resource = effect.transition.resource
+        if pending is not None or (resource is not None and self._is_frozen(resource)):
+            return
+        assert self._loop is not None
+        delay = self._delay(name, effect.transition.timeout) + self._extra.pop(name, 0.0)
+        handle = self._loop.call_later(delay, self._happen, name)
+        self._pending[name] = _Pending(handle, self._now() + delay)
+
+    def _delay(self, name: str, timeout: float) -> float:
+        delays = self.script.delays
+        base = delays.effects.get(name, delays.default)
+        if delays.jitter:
+            base *= 1 + self._random.uniform(-delays.jitter, delays.jitter)
+        return min(base, SAFETY * timeout)
+
+    def _happen(self, name: str, *, forced: bool = False) -> None:
+        self._pending.pop(name, None)
+        effect = self.system.by_name[name]
+        resource = effect.transition.resource
+        if not forced and (self._is_dropped(name) or (resource and self._is_frozen(resource))):
+            return
+        options = list(self.system.successors(effect, self.state))
+        if not options:
+            return
+        after = options[0] if len(options) == 1 else self._random.choice(options)
+        changed = {n: v for n, v in after.items() if self.state[n] != v}
+        self.state.update(changed)
+        self._report(changed)
+        self._after_change()
+
+    def _report(self, changed: Mapping[str, Value]) -> None:
+        if self._link is None:
+            return
+        measured = {
+            n: v
+            for n, v in changed.items()
+            if self.model.variables[n].kind is VarKind.MEASURED
+            and not self._is_frozen(self.model.variables[n].resource or "")
+        }
+        if measured:
+            self._link.report(measured)
+
+    def _fire(self, fault: Fault) -> None:
+        if fault not in self._waiting_faults:
+            return
+        self._waiting_faults.remove(fault)
+        self.fired.append(fault)
+        now = self._now()
+        until = None if fault.seconds is None else now + fault.seconds
+        if fault.action == "drop":
+            self._dropped[fault.target] = until
+            self._cancel_pending(fault.target)
+            if until is not None:
+                self._later(fault.seconds or 0.0)
+        elif fault.action == "delay":
+            self._extra[fault.target] = fault.seconds or 0.0
+            if self._cancel_pending(fault.target):
+                self._schedule(self.system.by_name[fault.target])
+        elif fault.action == "freeze":
+            self._frozen[fault.target] = until
+            for effect in self._effects:
+                if effect.transition.resource == fault.target:
+                    self._cancel_pending(effect.name)
+            if until is not None:
+                self._later(fault.seconds or 0.0, thaw=fault.target)
+        elif fault.action == "set":
+            changed = {n: v for n, v in fault.values.items() if self.state[n] != v}
+            self.state.update(changed)
+            self._report(changed)
+            self._after_change()
+        elif fault.action == "do":
+            self._happen(fault.target, forced=True)
+
+    def _cancel_pending(self, name: str) -> bool:
+        pending = self._pending.pop(name, None)
+        if pending is not None:
+            pending.handle.cancel()
+        return pending is not None
+
+    def _later(self, seconds: float, thaw: str | None = None) -> None:
+        assert self._loop is not None
+
+        def again() -> None:
+            if thaw is not None and self._link is not None and not self._is_frozen(thaw):
+                self._link.report(
+                    {v.name: self.state[v.name] for r in self.model.resources if r.name == thaw
+                     for v in r.variables if v.kind is VarKind.MEASURED}
+                )
+            self._after_change()
+
+        self._timers.append(self._loop.call_later(seconds + 1e-6, again))
+
+    def _heartbeat_loop(self) -> None:
+        """Each resource that is not frozen says it is alive; a resource that has not heard
+        the controller for the availability timeout takes its controller-lost values."""
+        if self._link is None or self._loop is None:
+            return
+        for resource in self.resources:
+            if not self._is_frozen(resource):
+                self._link.alive(resource)
+        timeout = self.model.defaults.availability_timeout
+        if not self._lost_applied and self._now() - self._controller_seen > timeout:
+            self._controller_lost()
+        self._timers = [t for t in self._timers if not t.cancelled()]
+        self._timers.append(self._loop.call_later(timeout / 5, self._heartbeat_loop))
+
+    def _controller_lost(self) -> None:
+        self._lost_applied = True
+        changed = False
+        for resource in self.model.resources:
+            for name, value in getattr(resource, "controller_lost", ()):
+                if self.state[name] != value:
+                    self.state[name] = value
+                    changed = True
+        if changed and self._link is not None:
+            self._after_change()

@@ -1,0 +1,1015 @@
+"""The asyncio engine: runs a model against its drivers (SEMANTICS §7–§9).
+
+It owns the live `RunnerState` and runs the pure `tick` on every input, timer and arriving
+plan, and at least every `tick_period`. Around the tick it keeps the intentions and the
+operations' states, follows the operation plan (operations start as the steps they depend on
+have happened), asks the transition planner for the completion of every executing operation,
+replans when the world surprises it, sends what cannot be done to `error` and brings it back
+by a background recheck, and cancels and stops without leaving a specification violated.
+
+Time is the event loop's (`loop.time()`, asyncio timers) and nothing else, so a loop with
+virtual time (looptime) drives everything. Plans are computed in worker threads within the
+model's `plan_budget`, a newer request interrupting an older one; with `inline_planning`
+(tests, `--virtual`) they are computed on the loop, so a plan arrives at a deterministic
+instant of virtual time and no test depends on the solver's speed.
+
+Decisions left open by the semantics are in `docs/architecture.md` ("The engine").
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import itertools
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, replace
+from typing import TypeVar
+
+from seqplan.domains import Value
+from seqplan.expr import TRUE, Expr, variables_of
+from seqplan.model import Model, TransitionKind, VarKind
+from seqplan.operation_planning import OperationPlan, OperationProblem, OperationResult
+from seqplan.planning import Mode, Plan, PlanningProblem, PlanResult, PlanStatus
+from seqplan.protocols import CancelToken, OperationPlanner, Planner
+from seqplan.runtime import events as ev
+from seqplan.runtime.drivers import Driver
+from seqplan.runtime.intentions import IntentionRun
+from seqplan.runtime.plan_check import plan_still_reaches
+from seqplan.runtime.quiet import quiet_goal
+from seqplan.runtime.runner_state import RunnerState, initial_runner_state, start_plan
+from seqplan.runtime.schedule import Completion, Schedule
+from seqplan.runtime.tick import TickResult, tick
+from seqplan.semantics import holds
+from seqplan.system import System, compile_expr
+
+R = TypeVar("R")
+
+TransitionPlannerFactory = Callable[[Model], Planner]
+OperationPlannerFactory = Callable[[Model], OperationPlanner]
+
+ROLES = ("transitions", "alone", "recheck")
+"""Transition-planning roles; each has a planner of its own (they may run at once)."""
+
+
+@dataclass(frozen=True)
+class PlanRecord:
+    """One planning call, for the summary: who asked, why, what came back, how long."""
+
+    number: int
+    role: str
+    reason: str
+    subject: str
+    status: str
+    length: int
+    seconds: float
+    at: float
+
+
+@dataclass(frozen=True)
+class IntentionOutcome:
+    name: str
+    number: int
+    state: str
+    reason: str
+
+
+@dataclass(frozen=True)
+class Summary:
+    """What a run did: how it ended, each intention's outcome, operations, plans, errors."""
+
+    ended_at: float
+    """Seconds since the engine started."""
+    end_reason: str
+    intentions: tuple[IntentionOutcome, ...]
+    completed_operations: Mapping[str, int]
+    plans: tuple[PlanRecord, ...]
+    errors: tuple[str, ...]
+    start_up_seconds: float = 0.0
+
+    @property
+    def ok(self) -> bool:
+        """Every intention done, or cancelled because someone asked."""
+        return all(
+            i.state == "done" or (i.state == "cancelled" and i.reason == "cancelled by request")
+            for i in self.intentions
+        )
+
+
+class UnknownIntention(KeyError):
+    """The model has no intention of that name."""
+
+
+class Engine:
+    """Runs one (guarded) model; see the module docstring."""
+
+    def __init__(
+        self,
+        model: Model,
+        *,
+        transition_planner: TransitionPlannerFactory,
+        operation_planner: OperationPlannerFactory,
+        drivers: Sequence[Driver] = (),
+        inline_planning: bool = False,
+        stop_timeout: float = 10.0,
+        stuck_periods: int = 3,
+    ) -> None:
+        self.model = model
+        self.system = System(model)
+        self.defaults = model.defaults
+        self.bus = ev.EventBus()
+        self.runner: RunnerState = initial_runner_state(self.system)
+        self._drivers = tuple(drivers)
+        self._driver_of = {r: d for d in self._drivers for r in d.resources}
+        self._inline = inline_planning
+        self._stop_timeout = stop_timeout
+        self._stuck_periods = stuck_periods
+        self._transition_factory = transition_planner
+        self._operation_factory = operation_planner
+        self._planners: dict[str, Planner] = {}
+        self._op_planners: dict[str, OperationPlanner] = {}
+        self._executor: ThreadPoolExecutor | None = None
+
+        self.operation_states: dict[str, str] = {op.name: "idle" for op in model.operations}
+        self.blocked: dict[str, str] = {}
+        """Operation → why it waits ("waiting for camera")."""
+        self.intentions: list[IntentionRun] = []
+        self._numbers = itertools.count(1)
+        self._completion_of: dict[str, tuple[str, str | None]] = {}
+        self._completions: dict[str, frozenset[str]] = {}
+        for op in model.operations:
+            names = []
+            for variant, t in zip(op.variants, op.transitions(), strict=True):
+                self._completion_of[t.name] = (op.name, variant.name)
+                names.append(t.name)
+            self._completions[op.name] = frozenset(names)
+        self._uses = {op.name: self._resources_used(op.name) for op in model.operations}
+        self._writes = {
+            op.name: frozenset(a.target for v in op.variants for a in v.effects)
+            for op in model.operations
+        }
+        self._resource_transitions = {
+            r.name: frozenset(
+                t.name
+                for t in r.transitions
+                if t.kind in (TransitionKind.CONTROLLED, TransitionKind.EFFECT)
+            )
+            for r in model.resources
+        }
+        self._controlled_of = {
+            r.name: frozenset(t.name for t in r.transitions if t.kind is TransitionKind.CONTROLLED)
+            for r in model.resources
+        }
+
+        self.schedule: Schedule | None = None
+        self.problem: PlanningProblem | None = None
+        """The transition problem the current plan solves (to check it after surprises)."""
+        self.completed_operations: dict[str, int] = {}
+        self.plans: list[PlanRecord] = []
+        self.errors: list[str] = []
+        self._plan_numbers = itertools.count(1)
+        self._updates: dict[str, Value] = {}
+        self._last_seen: dict[str, float] = {}
+        self.unavailable: set[str] = set()
+        self._quiet = False
+        self._violated: frozenset[str] = frozenset()
+        self._livelocked = False
+        self._reasons: list[str] = []
+        self._ops_wanted = False
+        self._transitions_wanted = False
+        self._token: CancelToken | None = None
+        self._planning_busy = False
+        self._plan_wanted: asyncio.Event | None = None
+        self._wake: asyncio.Event | None = None
+        self._loop: asyncio.AbstractEventLoop | None = None
+        self._t0 = 0.0
+        self._started = False
+        self._stopping: str | None = None
+        self._stuck_since: float | None = None
+        self._last_heartbeat = -1e9
+        self.start_up_seconds = 0.0
+
+    # the public API ----------------------------------------------------------------------
+
+    def now(self) -> float:
+        """Seconds since the engine started, on the loop's clock."""
+        loop = self._loop or asyncio.get_running_loop()
+        return loop.time() - self._t0
+
+    def start_intention(self, name: str) -> IntentionRun:
+        """A new instance of the intention, `waiting` until its precondition holds and no
+        other instance of it is unfinished."""
+        found = [i for i in self.model.intentions if i.name == name]
+        if not found:
+            known = ", ".join(i.name for i in self.model.intentions) or "none"
+            raise UnknownIntention(f"no intention '{name}' (the model has: {known})")
+        run = IntentionRun(next(self._numbers), found[0], since=self._time_or_zero())
+        self.intentions.append(run)
+        self._publish(ev.IntentionChanged, intention=name, instance=run.number, before="",
+                      after="waiting", reason="started")
+        if self._started:
+            self._update_intentions()
+            self._wakeup()
+        return run
+
+    def cancel_intention(self, name_or_number: str | int, reason: str = "cancelled by request") -> bool:
+        """Cancel the unfinished instances of an intention (by name) or one instance (by
+        number); True when something was cancelled. The operation planner replans and the
+        cell is brought to a quiet state where nothing else needs it."""
+        hit = False
+        for run in self.intentions:
+            if run.finished or name_or_number not in (run.name, run.number):
+                continue
+            self._set_intention(run, "cancelled", reason)
+            hit = True
+        if hit:
+            self._quiet = True
+            self._request("operations", f"intention {name_or_number} cancelled")
+        return hit
+
+    def request_stop(self, reason: str = "stop requested") -> None:
+        """Stop cleanly (SEMANTICS §9): from a signal handler or the dashboard."""
+        if self._stopping is None:
+            self._stopping = reason
+            self._wakeup()
+
+    def report(self, values: Mapping[str, Value]) -> None:
+        """Measured values from a driver (the `ControllerLink` side of the engine)."""
+        for name, value in values.items():
+            variable = self.model.variables.get(name)
+            if variable is None or variable.kind is not VarKind.MEASURED:
+                self._error(f"a driver reported {name}, which is not a measured variable", name)
+                continue
+            if not variable.domain.contains(value):
+                self._error(f"a driver reported {value!r} for {name} ({variable.domain})", name)
+                continue
+            if self._started:
+                self._updates[name] = value
+            else:  # the first reading overwrites the model's initial value (SEMANTICS §1)
+                state = dict(self.runner.state)
+                state[name] = value
+                self.runner = replace(self.runner, state=state)
+        self._wakeup()
+
+    def alive(self, resource: str) -> None:
+        self._last_seen[resource] = self._time_or_zero()
+
+    def operation_of(self, transition: str) -> str | None:
+        found = self._completion_of.get(transition)
+        return None if found is None else found[0]
+
+    # running -----------------------------------------------------------------------------
+
+    async def run(self, *, until: float | None = None) -> Summary:
+        """Run until every intention is finished (or what remains is stuck in error, blocked
+        or waiting for `stuck_periods` recheck periods), until `until` seconds, or until a
+        stop is requested; then stop cleanly and return the summary."""
+        loop = asyncio.get_running_loop()
+        self._loop = loop
+        self._t0 = loop.time()
+        self._plan_wanted = asyncio.Event()
+        self._wake = asyncio.Event()
+        if not self._inline:
+            self._executor = ThreadPoolExecutor(max_workers=2, thread_name_prefix="seqplan-plan")
+        tasks: list[asyncio.Task[None]] = []
+        end_reason = "stopped"
+        try:
+            await self._start_up()
+            tasks = [
+                asyncio.create_task(self._planning_loop(), name="seqplan-planning"),
+                asyncio.create_task(self._recheck_loop(), name="seqplan-recheck"),
+            ]
+            end_reason = await self._main_loop(until)
+            await self._shut_down(end_reason)
+        except asyncio.CancelledError:
+            end_reason = "interrupted"
+            await self._shut_down(end_reason)
+            raise
+        finally:
+            for task in tasks:
+                task.cancel()
+            for task in tasks:
+                with contextlib.suppress(asyncio.CancelledError):
+                    await task
+            for planner in (*self._planners.values(), *self._op_planners.values()):
+                planner.close()
+            if self._executor is not None:
+                self._executor.shutdown(wait=False, cancel_futures=True)
+            self._publish(ev.EngineStopped, reason=end_reason)
+            self.bus.close()
+        return self.summary(end_reason)
+
+    def summary(self, end_reason: str = "") -> Summary:
+        return Summary(
+            ended_at=self._time_or_zero(),
+            end_reason=end_reason,
+            intentions=tuple(
+                IntentionOutcome(r.name, r.number, r.state, r.reason) for r in self.intentions
+            ),
+            completed_operations=dict(self.completed_operations),
+            plans=tuple(self.plans),
+            errors=tuple(self.errors),
+            start_up_seconds=self.start_up_seconds,
+        )
+
+    async def _start_up(self) -> None:
+        loop = asyncio.get_running_loop()
+        started = loop.time()
+        for driver in self._drivers:
+            await driver.start(self)
+        for resource in self._driver_of:
+            self._last_seen.setdefault(resource, 0.0)
+        await self._in_thread(self._build_planners)
+        self.start_up_seconds = loop.time() - started
+        self._started = True
+        self._send_goals(
+            {n: v for n, v in self.runner.state.items() if self.model.variables[n].kind is VarKind.GOAL}
+        )
+        if not self.intentions:
+            for intention in self.model.intentions:
+                if intention.start:
+                    self.start_intention(intention.name)
+        self._update_intentions()
+
+    def _build_planners(self) -> None:
+        for role in ROLES:
+            planner = self._transition_factory(self.model)
+            planner.prepare()
+            self._planners[role] = planner
+        for role in ("operations", "recheck"):
+            op_planner = self._operation_factory(self.model)
+            op_planner.prepare()
+            self._op_planners[role] = op_planner
+
+    async def _main_loop(self, until: float | None) -> str:
+        assert self._wake is not None
+        loop = asyncio.get_running_loop()
+        while True:
+            self._tick()
+            if self._stopping is not None:
+                return self._stopping
+            ended = self._ended(until)
+            if ended:
+                return ended
+            delay = self._next_deadline(until)
+            handle = loop.call_later(delay, self._wake.set)
+            await self._wake.wait()
+            handle.cancel()
+            self._wake.clear()
+
+    async def _shut_down(self, reason: str) -> None:
+        """Cancel what still runs, reach the quiet goal within `stop_timeout`, tell the
+        drivers the controller leaves."""
+        assert self._wake is not None
+        loop = asyncio.get_running_loop()
+        unfinished = [r for r in self.intentions if r.state in ("waiting", "executing")]
+        if self._started and (unfinished or self._quiet):
+            for run in unfinished:
+                self._set_intention(run, "cancelled", f"the run ended ({reason})")
+            self._quiet = True
+            self._request("operations", f"stopping: {reason}")
+            deadline = loop.time() + self._stop_timeout
+            while loop.time() < deadline:
+                self._tick()
+                if not self._quiet and not self._planning_busy and not self._wanted():
+                    break
+                handle = loop.call_later(
+                    min(self.defaults.tick_period, max(0.0, deadline - loop.time())), self._wake.set
+                )
+                await self._wake.wait()
+                handle.cancel()
+                self._wake.clear()
+            if self._quiet:
+                self._error("the cell did not reach a quiet state before stopping", "")
+        for driver in self._drivers:
+            await driver.stop(controller_leaving=True)
+
+    def _ended(self, until: float | None) -> str:
+        now = self.now()
+        if until is not None and now >= until:
+            return f"reached {until:g} s"
+        if not self.intentions:
+            return ""
+        if all(r.finished for r in self.intentions) and not self._quiet:
+            if not self._planning_busy and not self._wanted():
+                return "every intention finished"
+        if self._is_stuck():
+            if self._stuck_since is None:
+                self._stuck_since = now
+            elif now - self._stuck_since >= self._stuck_periods * self.defaults.recheck_period:
+                return "what remains is stuck: " + "; ".join(self._stuck_reasons())
+        else:
+            self._stuck_since = None
+        return ""
+
+    def _is_stuck(self) -> bool:
+        unfinished = [r for r in self.intentions if not r.finished]
+        if not unfinished or self._planning_busy or self._wanted():
+            return False
+        progress = self.runner.progress
+        return progress is None or progress.finished
+
+    def _stuck_reasons(self) -> list[str]:
+        found = []
+        for run in self.intentions:
+            if run.finished:
+                continue
+            found.append(f"{run.label} {run.state}" + (f" ({run.reason})" if run.reason else ""))
+        for op, why in self.blocked.items():
+            found.append(f"operation {op} blocked ({why})")
+        return found
+
+    def _next_deadline(self, until: float | None) -> float:
+        now = self.now()
+        deadlines = [self.defaults.tick_period]
+        for name, since in self.runner.waiting.items():
+            timeout = self.system.by_name[name].transition.timeout
+            if timeout is not None:
+                deadlines.append(since + timeout - now + 1e-6)
+        for effect in self.runner.in_progress:
+            timeout = self._timeout_of(effect.name)
+            if timeout is not None:
+                deadlines.append(effect.started + timeout - now + 1e-6)
+        if until is not None:
+            deadlines.append(until - now)
+        return max(0.0, min(deadlines))
+
+    def _timeout_of(self, effect: str) -> float | None:
+        compiled = self.system.by_name.get(effect)
+        if compiled is not None:
+            return compiled.transition.timeout
+        return self.model.transition(effect).timeout
+
+    # one tick ----------------------------------------------------------------------------
+
+    def _tick(self) -> None:
+        now = self.now()
+        self._heartbeats(now)
+        self._check_availability(now)
+        updates, self._updates = self._updates, {}
+        before = self.runner.state
+        result = tick(self.system, self.runner, updates, now, disabled=self._switched_off_controlled())
+        self.runner = result.runner
+        self._publish_tick(result, before)
+        self._send_goals(result.goals)
+        for taken in result.taken:
+            if taken.transition in self._completion_of:
+                op, variant = self._completion_of[taken.transition]
+                self._operation_completed(op, variant)
+        if result.timed_out:
+            self._request("transitions", "effect failed: " + ", ".join(result.timed_out))
+        self._check_surprises(result)
+        self._check_violations(result)
+        self._check_livelock(result)
+        self._update_intentions()
+        self._check_plan_finished()
+
+    def _publish_tick(self, result: TickResult, before: Mapping[str, Value]) -> None:
+        for observed in result.observed:
+            self._publish(ev.EffectObserved, effect=observed.effect, step=observed.step,
+                          seconds=observed.at - observed.started, in_order=observed.in_order)
+        for taken in result.taken:
+            self._publish(ev.TransitionTaken, transition=taken.transition,
+                          transition_kind=taken.kind.value, step=taken.step)
+        for name in result.timed_out:
+            self._publish(ev.EffectFailed, effect=name, timeout=self._timeout_of(name))
+        for name in result.cleared:
+            self._publish(ev.EffectCleared, effect=name)
+        for surprise in result.unexpected:
+            self._publish(ev.Unexpected, variable=surprise.variable, before=surprise.before,
+                          after=surprise.after)
+        changes = {n: v for n, v in result.state.items() if before[n] != v}
+        if changes:
+            self._publish(ev.StateChanged, changes=changes)
+
+    def _check_surprises(self, result: TickResult) -> None:
+        if self.runner.progress is None or self.problem is None:
+            return
+        off_plan = result.off_plan
+        for name in off_plan:
+            self._publish(ev.Unexpected, transition=name)
+        if not (off_plan or result.unexpected):
+            return
+        progress = self.runner.progress
+        if not plan_still_reaches(self.system, self.problem, progress.plan, progress.done,
+                                  self.runner.state):
+            what = ", ".join([*off_plan, *(u.variable for u in result.unexpected)])
+            self._drop_plan()
+            self._request("transitions", f"the plan no longer reaches its goal after {what}")
+
+    def _check_violations(self, result: TickResult) -> None:
+        names = frozenset(s.name for s in result.violations)
+        for name in sorted(names - self._violated):
+            self._error(f"the specification {name} is violated (by the world)", name)
+        if names and self.runner.progress is not None:
+            self._drop_plan()
+        if self._violated and not names:
+            self._request("transitions", "every specification holds again")
+        self._violated = names
+
+    def _check_livelock(self, result: TickResult) -> None:
+        if result.livelock is not None and not self._livelocked:
+            self._error(str(result.livelock), ", ".join(result.livelock.transitions))
+            self._drop_plan()
+        self._livelocked = result.livelock is not None
+
+    def _check_plan_finished(self) -> None:
+        progress = self.runner.progress
+        if progress is None or not progress.finished:
+            return
+        if self._quiet and not self._wanted() and not self._planning_busy:
+            self._quiet = False
+        if self._active_operations() and not self._wanted():
+            self._request("transitions", "the plan is done but operations still execute")
+
+    # drivers -----------------------------------------------------------------------------
+
+    def _send_goals(self, goals: Mapping[str, Value]) -> None:
+        by_driver: dict[int, dict[str, Value]] = {}
+        by_resource: dict[str, dict[str, Value]] = {}
+        for name, value in goals.items():
+            resource = self.model.variables[name].resource
+            if resource is None:
+                continue
+            by_resource.setdefault(resource, {})[name] = value
+            driver = self._driver_of.get(resource)
+            if driver is not None:
+                by_driver.setdefault(id(driver), {})[name] = value
+        for driver in self._drivers:
+            values = by_driver.get(id(driver))
+            if values:
+                driver.send_goals(values)
+        for resource, values in by_resource.items():
+            self._publish(ev.GoalsSent, resource=resource, values=values)
+
+    def _heartbeats(self, now: float) -> None:
+        if now - self._last_heartbeat >= self.defaults.availability_timeout / 5:
+            self._last_heartbeat = now
+            for driver in self._drivers:
+                driver.heartbeat()
+
+    def _check_availability(self, now: float) -> None:
+        timeout = self.defaults.availability_timeout
+        changed = False
+        for resource, seen in self._last_seen.items():
+            available = now - seen <= timeout
+            if available == (resource not in self.unavailable):
+                continue
+            changed = True
+            if available:
+                self.unavailable.discard(resource)
+            else:
+                self.unavailable.add(resource)
+            self._publish(ev.AvailabilityChanged, resource=resource, available=available)
+        if changed:
+            self._update_blocked()
+            self._request("transitions", "resource availability changed")
+
+    def _switched_off_controlled(self) -> frozenset[str]:
+        return frozenset().union(*(self._controlled_of[r] for r in self.unavailable))
+
+    def _update_blocked(self) -> None:
+        for op in self.operation_states:
+            missing = sorted(self._uses[op] & self.unavailable)
+            why = f"waiting for {', '.join(missing)}" if missing else ""
+            self._set_blocked(op, why)
+
+    def _set_blocked(self, op: str, why: str) -> None:
+        if self.blocked.get(op, "") == why:
+            return
+        if why:
+            self.blocked[op] = why
+        else:
+            self.blocked.pop(op, None)
+        self._publish(ev.OperationBlocked, operation=op, reason=why)
+
+    def _resources_used(self, op_name: str) -> frozenset[str]:
+        op = self.model.operation(op_name)
+        names: set[str] = set()
+        for variant in op.variants:
+            names |= variables_of(variant.goal)
+            names |= {a.target for a in variant.actions}
+        return frozenset(
+            r for n in names if (r := self.model.variables[n].resource) is not None
+        )
+
+    # intentions and operations -----------------------------------------------------------
+
+    def _update_intentions(self) -> None:
+        state = self.runner.state
+        for run in self.intentions:
+            if run.state in ("executing", "error", "waiting") and holds(run.intention.goal, state):
+                if run.state != "waiting" or self._may_start(run):
+                    self._set_intention(run, "done", "its goal holds")
+                    self._request("operations", f"intention {run.label} done")
+                    continue
+            if run.state == "waiting" and self._may_start(run):
+                pre = run.intention.pre
+                if pre is None or holds(pre, state):
+                    self._reset(run)
+                    self._set_intention(run, "executing", "started")
+                    self._request("operations", f"intention {run.label} started")
+
+    def _may_start(self, run: IntentionRun) -> bool:
+        return not any(
+            other.name == run.name and other.number < run.number and not other.finished
+            for other in self.intentions
+        )
+
+    def _reset(self, run: IntentionRun) -> None:
+        if not run.intention.reset:
+            return
+        state = dict(self.runner.state)
+        changes = {}
+        for name in run.intention.reset:
+            initial = self.model.variables[name].initial
+            if state[name] != initial:
+                state[name] = changes[name] = initial
+        if changes:
+            self.runner = replace(self.runner, state=state)
+            self._publish(ev.StateChanged, changes=changes)
+
+    def _set_intention(self, run: IntentionRun, state: str, reason: str) -> None:
+        if run.state == state and run.reason == reason:
+            return
+        before, run.state, run.reason, run.since = run.state, state, reason, self.now()
+        if state == "executing":
+            run.completed = set()
+        self._publish(ev.IntentionChanged, intention=run.name, instance=run.number,
+                      before=before, after=state, reason=reason)
+
+    def _set_operation(self, op: str, state: str, reason: str) -> None:
+        before = self.operation_states[op]
+        if before == state:
+            return
+        self.operation_states[op] = state
+        self._publish(ev.OperationChanged, operation=op, before=before, after=state, reason=reason)
+
+    def _operation_completed(self, op: str, variant: str | None) -> None:
+        """Its automatic transition fired: completed, planned or by hand (SEMANTICS §7)."""
+        before = self.operation_states[op]
+        how = "completed" if before == "executing" else f"completed while {before} (by hand)"
+        outcome = f" as {variant}" if variant else ""
+        self._set_operation(op, "idle", how + outcome)
+        self.completed_operations[op] = self.completed_operations.get(op, 0) + 1
+        for run in self.intentions:
+            if run.state == "executing":
+                run.completed.add(op)
+        verdict = Completion.UNPLANNED if self.schedule is None else self.schedule.completed(op, variant)
+        if verdict is Completion.AS_PLANNED and before == "executing":
+            self._start_ready()
+            if self._active_operations():
+                self._request("transitions", f"operation {op} completed")
+        else:
+            why = {
+                Completion.OTHER_VARIANT: f"{op} completed as {variant}, not as planned",
+                Completion.UNPLANNED: f"{op} completed outside the plan",
+                Completion.AS_PLANNED: f"{op} completed by hand",
+            }[verdict]
+            self._request("operations", why)
+
+    def _active_operations(self) -> list[str]:
+        """Executing and not blocked: what the transition planner plans for."""
+        return [
+            op for op, s in self.operation_states.items() if s == "executing" and op not in self.blocked
+        ]
+
+    def _follow(self, plan: OperationPlan) -> None:
+        self.schedule = Schedule(plan)
+        needed = set(plan.operations)
+        for op, state in self.operation_states.items():
+            if state == "executing" and op not in needed:
+                self._set_operation(op, "idle", "no remaining plan needs it")
+        self._start_ready()
+
+    def _start_ready(self) -> None:
+        if self.schedule is None:
+            return
+        started = []
+        for index, op in self.schedule.ready_starts():
+            if self.operation_states[op] != "idle":
+                continue
+            if not holds(self.model.operation(op).pre, self.runner.state):
+                self._request("operations", f"the precondition of {op} does not hold")
+                return
+            self.schedule.started(index)
+            self._set_operation(op, "executing", "started by the operation plan")
+            started.append(op)
+        if started:
+            self._request("transitions", "started " + ", ".join(started))
+
+    # planning: requests ------------------------------------------------------------------
+
+    def _request(self, level: str, reason: str) -> None:
+        """Ask for a plan: `operations` (then transitions) or `transitions`. A newer request
+        interrupts the one being computed."""
+        if level == "operations":
+            self._ops_wanted = True
+        self._transitions_wanted = True
+        if reason not in self._reasons:
+            self._reasons.append(reason)
+        if self._token is not None:
+            self._token.cancel()
+        if self._plan_wanted is not None:
+            self._plan_wanted.set()
+
+    def _wanted(self) -> bool:
+        return self._ops_wanted or self._transitions_wanted
+
+    def _drop_plan(self) -> None:
+        self.runner = start_plan(self.system, self.runner, None)
+        self.problem = None
+
+    async def _planning_loop(self) -> None:
+        assert self._plan_wanted is not None
+        while True:
+            await self._plan_wanted.wait()
+            self._plan_wanted.clear()
+            self._planning_busy = True
+            try:
+                while self._wanted():
+                    reason = "; ".join(self._reasons)
+                    self._reasons = []
+                    if self._ops_wanted:
+                        self._ops_wanted = False
+                        await self._plan_operations(reason)
+                        continue
+                    self._transitions_wanted = False
+                    await self._plan_transitions(reason)
+            finally:
+                self._planning_busy = False
+                self._wakeup()
+
+    # planning: the operation level -------------------------------------------------------
+
+    def _operation_problem(self, runs: Iterable[IntentionRun]) -> OperationProblem:
+        chosen = list(runs)
+        decisions = {d.name: self.runner.state[d.name] for d in self.model.decisions}
+        return OperationProblem(
+            decisions=decisions,
+            operation_states=dict(self.operation_states),
+            intention_states={r.name: r.state for r in self.intentions if not r.finished},
+            completed={r.name: frozenset(r.completed) for r in chosen},
+            goals={r.name: r.intention.goal for r in chosen},
+            max_steps=self.defaults.max_steps,
+            budget=self.defaults.plan_budget,
+        )
+
+    async def _plan_operations(self, reason: str) -> None:
+        executing = [r for r in self.intentions if r.state == "executing"]
+        if not executing:
+            self.schedule = None
+            for op, state in self.operation_states.items():
+                if state == "executing":
+                    self._set_operation(op, "idle", "no intention needs it")
+            return
+        result = await self._solve_operations("operations", self._operation_problem(executing),
+                                              reason, ", ".join(r.label for r in executing))
+        if result is None:
+            return
+        if result.status is PlanStatus.FOUND and result.plan is not None:
+            self._follow(result.plan)
+            return
+        if len(executing) > 1:  # each alone: those without a plan go to error
+            for run in executing:
+                alone = await self._solve_operations(
+                    "operations", self._operation_problem([run]), f"{reason}; each alone", run.label
+                )
+                if alone is None:
+                    return
+                if alone.status is not PlanStatus.FOUND:
+                    self._set_intention(run, "error", f"no operation plan: {alone.reason}")
+        else:
+            self._set_intention(executing[0], "error", f"no operation plan: {result.reason}")
+        self._request("operations", "intentions in error left out")
+
+    async def _solve_operations(
+        self, role: str, problem: OperationProblem, reason: str, subject: str
+    ) -> OperationResult | None:
+        planner = self._op_planners[role]
+        number = next(self._plan_numbers)
+        self._publish(ev.PlanRequested, role=role, reason=reason, subject=subject)
+        started = self.now()
+        result = await self._cancellable(lambda token: planner.plan(problem, token))
+        if result is None:
+            return None
+        length = 0 if result.plan is None else len(result.plan.steps)
+        self._record(number, role, reason, subject, result.status, length, result.seconds, started)
+        if result.status is PlanStatus.FOUND and result.plan is not None:
+            steps = tuple(
+                f"{s.kind.value} {s.operation}" + (f" ({s.variant})" if s.variant else "")
+                for s in result.plan.steps
+            )
+            self._publish(ev.PlanFound, role=role, reason=reason, subject=subject,
+                          mode="operations", length=length, seconds=result.seconds, steps=steps)
+        else:
+            self._publish(ev.PlanFailed, role=role, reason=reason, subject=subject,
+                          status=result.status.value, why=result.reason, seconds=result.seconds)
+        return result
+
+    # planning: the transition level ------------------------------------------------------
+
+    def transition_problem(
+        self, ops: Sequence[str], *, quiet: bool = False, everything_available: bool = False
+    ) -> PlanningProblem:
+        """The completion of `ops` (each variant operation by any one of its variants), with
+        monotonicity, failed effects and unavailable resources switched off; with `quiet`,
+        the resources no operation of `ops` uses are also brought to rest."""
+        completions: set[str] = set()
+        choices: list[frozenset[str]] = []
+        for op in ops:
+            names = self._completions[op]
+            if len(names) == 1:
+                completions |= names
+            else:
+                choices.append(names)
+        written = frozenset().union(*(self._writes[op] for op in ops))
+        frozen = frozenset(d.name for d in self.model.decisions) - written
+        disabled = set(self.runner.failed_names)
+        if not everything_available:
+            for resource in self.unavailable:
+                disabled |= self._resource_transitions[resource]
+        goal: Expr = TRUE
+        if quiet:
+            used = frozenset().union(*(self._uses[op] for op in ops))
+            resources = None if not ops else [r.name for r in self.model.resources if r.name not in used]
+            goal = quiet_goal(self.system, resources=resources, disabled=disabled)
+        return PlanningProblem(
+            initial=self.runner.state,
+            goal=goal,
+            completions=frozenset(completions),
+            completion_choices=tuple(choices),
+            disabled=frozenset(disabled),
+            frozen=frozen,
+            max_steps=self.defaults.max_steps,
+            budget=self.defaults.plan_budget,
+            mode=Mode.FAST,
+        )
+
+    async def _plan_transitions(self, reason: str) -> None:
+        if self._violated or self._livelocked:
+            return
+        active = self._active_operations()
+        if not active and not self._quiet:
+            self._drop_plan()
+            return
+        subject = ", ".join(active) if active else "quiet"
+        problem = self.transition_problem(active, quiet=self._quiet)
+        if not active and compile_expr(problem.goal)(self.runner.state) and self._stable(problem):
+            self._quiet = False
+            self._drop_plan()
+            return
+        result = await self._solve("transitions", problem, reason, subject)
+        if result is None:
+            return
+        if result.status is PlanStatus.FOUND and result.plan is not None:
+            self._adopt(problem, result.plan)
+            return
+        self._drop_plan()
+        if not active:
+            self._quiet = False
+            self._error(f"no plan to a quiet state: {result.reason}", "quiet")
+            return
+        await self._each_alone(active, reason, result)
+
+    def _stable(self, problem: PlanningProblem) -> bool:
+        return self.system.stable(compile_expr(problem.goal), self.runner.state, problem.disabled)
+
+    async def _each_alone(self, active: list[str], reason: str, joint: PlanResult) -> None:
+        """No plan for all executing operations: plan each alone; those with no plan go to
+        error (or are blocked, when a plan exists with every resource available)."""
+        first_plan: tuple[PlanningProblem, Plan] | None = None
+        failing: list[tuple[str, str]] = []
+        for op in active if len(active) > 1 else []:
+            problem = self.transition_problem([op])
+            result = await self._solve("alone", problem, f"{reason}; each alone", op)
+            if result is None:
+                return
+            if result.status is PlanStatus.FOUND and result.plan is not None:
+                first_plan = first_plan or (problem, result.plan)
+                continue
+            failing.append((op, result.reason))
+        if len(active) == 1:
+            failing = [(active[0], joint.reason)]
+        for op, why in failing:
+            if self.unavailable:
+                problem = self.transition_problem([op], everything_available=True)
+                result = await self._solve("alone", problem, "is it only blocked?", op)
+                if result is None:
+                    return
+                if result.status is PlanStatus.FOUND:
+                    missing = ", ".join(sorted(self.unavailable))
+                    self._set_blocked(op, f"waiting for {missing}")
+                    continue
+            self._set_operation(op, "error", f"no plan: {why}")
+        if failing:
+            self._request("operations", "operations in error: " + ", ".join(op for op, _ in failing))
+        elif first_plan is not None:
+            # each has a plan alone but not together: run them one after another
+            self._adopt(*first_plan)
+
+    def _adopt(self, problem: PlanningProblem, plan: Plan) -> None:
+        if self.runner.state != problem.initial and not plan_still_reaches(
+            self.system, problem, plan, frozenset(), self.runner.state
+        ):
+            self._request("transitions", "the world moved while the plan was computed")
+            return
+        self.problem = problem
+        self.runner = start_plan(self.system, self.runner, plan)
+        self._wakeup()
+
+    async def _solve(
+        self, role: str, problem: PlanningProblem, reason: str, subject: str
+    ) -> PlanResult | None:
+        planner = self._planners[role]
+        number = next(self._plan_numbers)
+        self._publish(ev.PlanRequested, role=role, reason=reason, subject=subject)
+        started = self.now()
+        result = await self._cancellable(lambda token: planner.plan(problem, token))
+        if result is None:
+            return None
+        plan = result.plan
+        length = 0 if plan is None else len(plan.steps)
+        self._record(number, role, reason, subject, result.status, length, result.stats.seconds,
+                     started)
+        if result.status is PlanStatus.FOUND and plan is not None:
+            self._publish(ev.PlanFound, role=role, reason=reason, subject=subject,
+                          mode=result.stats.mode.value, length=length,
+                          seconds=result.stats.seconds, steps=plan.transitions)
+        else:
+            self._publish(ev.PlanFailed, role=role, reason=reason, subject=subject,
+                          status=result.status.value, why=result.reason,
+                          seconds=result.stats.seconds)
+        return result
+
+    async def _cancellable(self, call: Callable[[CancelToken], R]) -> R | None:
+        """Run a planning call; None when a newer request superseded it (it was cancelled
+        and its answer, if any, is stale)."""
+        token = CancelToken()
+        self._token = token
+        try:
+            result = await self._in_thread(lambda: call(token))
+        finally:
+            if self._token is token:
+                self._token = None
+        return None if token.cancelled else result
+
+    async def _in_thread(self, call: Callable[[], R]) -> R:
+        if self._inline or self._executor is None:
+            return call()
+        loop = asyncio.get_running_loop()
+        return await loop.run_in_executor(self._executor, call)
+
+    # the background recheck --------------------------------------------------------------
+
+    async def _recheck_loop(self) -> None:
+        while True:
+            await asyncio.sleep(self.defaults.recheck_period)
+            await self._recheck()
+
+    async def _recheck(self) -> None:
+        """What is in error: is there a plan again? On success it leaves error by itself."""
+        recovered = []
+        for op, state in list(self.operation_states.items()):
+            if state != "error":
+                continue
+            problem = self.transition_problem([op])
+            result = await self._solve_quietly("recheck", problem)
+            if result is not None and result.status is PlanStatus.FOUND:
+                self._set_operation(op, "idle", "a plan exists again")
+                recovered.append(op)
+        for run in self.intentions:
+            if run.state != "error":
+                continue
+            op_planner = self._op_planners["recheck"]
+            problem_ops = self._operation_problem([run])
+            answer = await self._in_thread(lambda p=problem_ops: op_planner.plan(p, None))
+            if answer.status is PlanStatus.FOUND:
+                self._set_intention(run, "executing", "an operation plan exists again")
+                recovered.append(run.label)
+        if recovered:
+            self._request("operations", "back from error: " + ", ".join(recovered))
+
+    async def _solve_quietly(self, role: str, problem: PlanningProblem) -> PlanResult | None:
+        planner = self._planners[role]
+        return await self._in_thread(lambda: planner.plan(problem, None))
+
+    # small things ------------------------------------------------------------------------
+
+    def _record(self, number: int, role: str, reason: str, subject: str, status: PlanStatus,
+                length: int, seconds: float, at: float) -> None:
+        self.plans.append(PlanRecord(number, role, reason, subject, status.value, length, seconds, at))
+
+    def _error(self, message: str, subject: str) -> None:
+        self.errors.append(message)
+        self._publish(ev.EngineError, message=message, subject=subject)
+
+    def _publish(self, kind: type[ev.Event], **fields: object) -> None:
+        self.bus.publish(kind(self._time_or_zero(), **fields))  # type: ignore[arg-type]
+
+    def _time_or_zero(self) -> float:
+        return 0.0 if self._loop is None else self._loop.time() - self._t0
+
+    def _wakeup(self) -> None:
+        if self._wake is not None:
+            self._wake.set()

@@ -1,0 +1,297 @@
+"""The discrete plant's script: effect delays and the faults to inject (YAML).
+
+```yaml
+delays:
+  default: 500ms          # each enabled effect happens this long after it became enabled
+  jitter: 0.2             # ± this fraction, random from the run's seed
+  effects: {conveyor.arrive: 1s}
+faults:
+  - {at: 2s, drop: conveyor.arrive}               # the effect does not happen (for: limits it)
+  - {at: 1s, delay: conveyor.arrive, by: 3s}      # its next occurrence comes later
+  - {at: 3s, freeze: camera, for: 5s}             # no heartbeat, no readings, no goals
+  - {when: "conveyor.between", set: {conveyor.s2: false}}   # the world changes by itself
+  - {when: "product == s2", do: operator.tighten_b3}        # an effect done by hand
+```
+
+Each fault fires once, at a time (`at`) or the first time a condition over the plant's
+state holds (`when`). Mistakes are reported like a model's: file, line, column, exit 2.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ruamel.yaml import YAML
+from ruamel.yaml.comments import CommentedMap, CommentedSeq
+from ruamel.yaml.error import MarkedYAMLError
+
+from seqplan.domains import Value
+from seqplan.durations import DurationError, parse_duration
+from seqplan.errors import ErrorSink, Location, ModelErrors
+from seqplan.expr import Expr
+from seqplan.model import Model, TransitionKind, VarKind
+from seqplan.query import parse_assignment, resolve_predicate
+
+ACTIONS = ("drop", "delay", "freeze", "set", "do")
+
+
+@dataclass(frozen=True)
+class Delays:
+    default: float = 0.5
+    jitter: float = 0.0
+    """Each delay is drawn from default × (1 ± jitter), uniformly, from the seed."""
+    effects: Mapping[str, float] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Fault:
+    action: str
+    """One of `ACTIONS`."""
+    target: str = ""
+    """The effect (drop, delay, do) or the resource (freeze)."""
+    values: Mapping[str, Value] = field(default_factory=dict)
+    """For `set`: measured variables and their new values."""
+    at: float | None = None
+    when: Expr | None = None
+    seconds: float | None = None
+    """`for:` of drop and freeze (None: for good), `by:` of delay."""
+    location: Location | None = None
+
+    def describe(self) -> str:
+        what = self.target or ", ".join(f"{k}={v}" for k, v in self.values.items())
+        return f"{self.action} {what}"
+
+
+@dataclass(frozen=True)
+class FaultScript:
+    delays: Delays = field(default_factory=Delays)
+    faults: tuple[Fault, ...] = ()
+
+
+def load_faults(path: str | Path, model: Model) -> FaultScript:
+    """Read a fault script for `model`; raises `ModelErrors` with every mistake located."""
+    file = str(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as error:
+        raise ModelErrors.single(f"cannot read the fault script: {error}", Location(file)) from None
+    return load_faults_text(text, model, file)
+
+
+def load_faults_text(text: str, model: Model, file: str = "<faults>") -> FaultScript:
+    reader = _Reader(text, file, model)
+    yaml = YAML(typ="rt", pure=True)
+    yaml.version = (1, 2)
+    try:
+        root = yaml.load(text)
+    except MarkedYAMLError as error:
+        mark = error.problem_mark
+        where = reader.at(mark.line, mark.column) if mark is not None else Location(file)
+        raise ModelErrors.single(f"not valid YAML: {error.problem}", where) from None
+    script = reader.script(root)
+    reader.sink.raise_if_any()
+    return script
+
+
+class _Reader:
+    def __init__(self, text: str, file: str, model: Model) -> None:
+        self.lines = text.splitlines()
+        self.file = file
+        self.model = model
+        self.sink = ErrorSink()
+        self.effects = {
+            t.name for t in model.all_transitions if t.kind is TransitionKind.EFFECT
+        }
+
+    def at(self, line: int, column: int, width: int = 1) -> Location:
+        snippet = self.lines[line] if 0 <= line < len(self.lines) else None
+        return Location(
+            self.file, line + 1, column + 1, snippet, column + 1 if snippet else None, width
+        )
+
+    def key_at(self, mapping: CommentedMap, key: str) -> Location:
+        line, column = mapping.lc.key(key)
+        return self.at(line, column, len(key))
+
+    def value_at(self, mapping: CommentedMap, key: str) -> Location:
+        line, column = mapping.lc.value(key)
+        value = mapping[key]
+        width = len(str(value)) if isinstance(value, str | int | float) else 1
+        return self.at(line, column, width)
+
+    def error(self, message: str, where: Location, path: str) -> None:
+        self.sink.add(message, where, path)
+
+    def script(self, root: Any) -> FaultScript:
+        if root is None:
+            return FaultScript()
+        if not isinstance(root, CommentedMap):
+            self.error("a fault script is a mapping with `delays:` and `faults:`",
+                       Location(self.file, 1, 1), "")
+            return FaultScript()
+        for key in root:
+            if key not in ("delays", "faults"):
+                self.error(f"unknown key '{key}' (expected delays or faults)",
+                           self.key_at(root, str(key)), str(key))
+        delays = self.delays(root["delays"], root) if "delays" in root else Delays()
+        faults: list[Fault] = []
+        if "faults" in root:
+            items = root["faults"]
+            if not isinstance(items, CommentedSeq):
+                self.error("`faults:` is a list of faults", self.value_at(root, "faults"), "faults")
+            else:
+                for index, item in enumerate(items):
+                    fault = self.fault(item, items, index)
+                    if fault is not None:
+                        faults.append(fault)
+        return FaultScript(delays, tuple(faults))
+
+    def duration(self, mapping: CommentedMap, key: str, path: str) -> float | None:
+        if key == "at" and str(mapping[key]).strip() in ("0", "0s", "0ms"):
+            return 0.0  # a fault may fire at the start
+        try:
+            return parse_duration(str(mapping[key]))
+        except DurationError as error:
+            self.error(str(error), self.value_at(mapping, key), path)
+            return None
+
+    def delays(self, node: Any, root: CommentedMap) -> Delays:
+        if not isinstance(node, CommentedMap):
+            self.error("`delays:` is a mapping (default, jitter, effects)",
+                       self.value_at(root, "delays"), "delays")
+            return Delays()
+        default, jitter, effects = 0.5, 0.0, {}
+        for key in node:
+            path = f"delays.{key}"
+            if key == "default":
+                default = self.duration(node, "default", path) or default
+            elif key == "jitter":
+                value = node["jitter"]
+                if isinstance(value, int | float) and not isinstance(value, bool) and 0 <= value < 1:
+                    jitter = float(value)
+                else:
+                    self.error("jitter is a fraction from 0 up to (not including) 1, like 0.2",
+                               self.value_at(node, "jitter"), path)
+            elif key == "effects" and isinstance(node["effects"], CommentedMap):
+                table = node["effects"]
+                for name in table:
+                    where = self.key_at(table, str(name))
+                    if name not in self.effects:
+                        self.error(f"unknown effect '{name}'{self.effect_hint()}", where,
+                                   f"{path}.{name}")
+                        continue
+                    seconds = self.duration(table, str(name), f"{path}.{name}")
+                    if seconds is not None:
+                        effects[str(name)] = seconds
+            else:
+                self.error(f"unknown key '{key}' (expected default, jitter or effects)",
+                           self.key_at(node, str(key)), path)
+        return Delays(default, jitter, effects)
+
+    def effect_hint(self) -> str:
+        names = sorted(self.effects)
+        shown = ", ".join(names[:8]) + (", ..." if len(names) > 8 else "")
+        return f" (the model's effects: {shown})" if names else " (the model has no effects)"
+
+    def fault(self, item: Any, items: CommentedSeq, index: int) -> Fault | None:
+        path = f"faults[{index}]"
+        if not isinstance(item, CommentedMap):
+            line, column = items.lc.item(index)
+            self.error("a fault is a mapping like {at: 2s, drop: conveyor.arrive}",
+                       self.at(line, column), path)
+            return None
+        where = self.at(item.lc.line, item.lc.col)
+        actions = [k for k in item if k in ACTIONS]
+        for key in item:
+            if key not in (*ACTIONS, "at", "when", "for", "by"):
+                self.error(f"unknown key '{key}' (a fault has at or when, and one of "
+                           f"{', '.join(ACTIONS)})", self.key_at(item, str(key)), path)
+        if len(actions) != 1:
+            self.error(f"a fault needs exactly one of {', '.join(ACTIONS)}", where, path)
+            return None
+        action = actions[0]
+        at = self.duration(item, "at", f"{path}.at") if "at" in item else None
+        when = None
+        if "when" in item:
+            when = self.condition(item, f"{path}.when")
+        if ("at" in item) == ("when" in item):
+            self.error("a fault needs exactly one of at (a time) or when (a condition)", where, path)
+            return None
+        seconds = None
+        extra = {"drop": "for", "freeze": "for", "delay": "by"}.get(action)
+        for key in ("for", "by"):
+            if key in item and key != extra:
+                self.error(f"`{key}:` does not go with {action}", self.key_at(item, key), path)
+        if extra is not None and extra in item:
+            seconds = self.duration(item, extra, f"{path}.{extra}")
+        if action == "delay" and "by" not in item:
+            self.error("a delay needs `by:` (how much later, like 3s)", where, path)
+        target, values = "", {}
+        if action in ("drop", "delay", "do"):
+            target = self.effect(item, action, path)
+        elif action == "freeze":
+            target = self.resource(item, path)
+        else:
+            values = self.assignments(item, path)
+        return Fault(action, target, values, at, when, seconds, where)
+
+    def effect(self, item: CommentedMap, key: str, path: str) -> str:
+        name = str(item[key])
+        if name not in self.effects:
+            self.error(f"unknown effect '{name}'{self.effect_hint()}",
+                       self.value_at(item, key), f"{path}.{key}")
+        return name
+
+    def resource(self, item: CommentedMap, path: str) -> str:
+        name = str(item["freeze"])
+        known = [r.name for r in self.model.resources]
+        if name not in known:
+            self.error(f"unknown resource '{name}' (the model's: {', '.join(known)})",
+                       self.value_at(item, "freeze"), f"{path}.freeze")
+        return name
+
+    def assignments(self, item: CommentedMap, path: str) -> dict[str, Value]:
+        node = item["set"]
+        if not isinstance(node, CommentedMap):
+            self.error("`set:` maps measured variables to values, like {conveyor.s2: false}",
+                       self.value_at(item, "set"), f"{path}.set")
+            return {}
+        found: dict[str, Value] = {}
+        for key in node:
+            raw = node[key]
+            text = f"{key}={'true' if raw is True else 'false' if raw is False else raw}"
+            where = self.key_at(node, str(key))
+            try:
+                name, value = parse_assignment(self.model, text, "set")
+            except ModelErrors as errors:
+                for error in errors:
+                    self.error(error.message, where, f"{path}.set.{key}")
+                continue
+            if self.model.variables[name].kind is not VarKind.MEASURED:
+                self.error(f"{name} is a {self.model.variables[name].kind.value} variable: the "
+                           "world changes measured variables only", where, f"{path}.set.{key}")
+                continue
+            found[name] = value
+        return found
+
+    def condition(self, item: CommentedMap, path: str) -> Expr | None:
+        text = str(item["when"])
+        where = self.value_at(item, "when")
+        try:
+            return resolve_predicate(self.model, text, self.file)
+        except ModelErrors as errors:
+            for error in errors:
+                loc = error.location
+                offset = 0 if loc is None or loc.caret is None else loc.caret - 1
+                width = 1 if loc is None else loc.width
+                quoted = 1 if self.quoted(where) else 0
+                self.error(error.message, where.shifted(offset + quoted, width), path)
+            return None
+
+    def quoted(self, where: Location) -> bool:
+        line = self.lines[(where.line or 1) - 1] if self.lines else ""
+        column = (where.column or 1) - 1
+        return column < len(line) and line[column] in "\"'"

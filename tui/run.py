@@ -1,0 +1,258 @@
+"""`seqplan run`: run a model headless against a plant and report what happened.
+
+One line per meaningful event (an operation started or completed, a plan found with its
+length and time, an effect failed, an error, a cancel), never one per tick; at the end a
+summary. `--json` prints every event as a JSON line and the summary as the last line.
+Exit codes: 0 every intention done, 1 otherwise, 2 bad input, 130 after Ctrl-C (143 after
+SIGTERM) once the cell has been brought to rest and the drivers told.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import signal
+import sys
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import IO, Any
+
+import click
+import structlog
+
+from seqplan.adhoc import with_goal_intention
+from seqplan.backends.guards import guarded
+from seqplan.backends.sat import SatPlanner
+from seqplan.backends.sat.operations import SatOperationPlanner
+from seqplan.domains import format_value
+from seqplan.errors import Location, ModelErrors
+from seqplan.model import Model
+from seqplan.runtime import events as ev
+from seqplan.runtime.clock import scaled_event_loop, virtual_event_loop
+from seqplan.runtime.discrete_plant import DiscretePlant
+from seqplan.runtime.engine import Engine, Summary
+from seqplan.runtime.event_log import EventLogger
+from seqplan.runtime.faults import FaultScript, load_faults
+
+EXIT_INTERRUPTED = 130
+EXIT_TERMINATED = 143
+
+
+@dataclass(frozen=True)
+class RunOptions:
+    intents: tuple[str, ...] = ()
+    goal: str | None = None
+    faults: str | None = None
+    until: float | None = None
+    speed: float = 1.0
+    virtual: bool = False
+    seed: int = 0
+    log: str | None = None
+    as_json: bool = False
+
+
+def prepare(model: Model, options: RunOptions) -> tuple[Model, list[str], FaultScript]:
+    """The guarded model to run, the intentions to start and the fault script; every
+    mistake is `ModelErrors` (exit 2) before anything runs."""
+    names = list(options.intents)
+    if options.goal is not None:
+        model, name = with_goal_intention(model, options.goal)
+        names.append(name)
+    known = [i.name for i in model.intentions]
+    for name in options.intents:
+        if name not in known:
+            listing = ", ".join(known) if known else "none"
+            raise ModelErrors.single(
+                f"unknown intention '{name}' (the model's intentions: {listing})",
+                Location("--intent"),
+            )
+    if not names:
+        names = [i.name for i in model.intentions if i.start]
+    if not names:
+        listing = ", ".join(known) if known else "none"
+        raise ModelErrors.single(
+            "nothing to run: the model starts no intention; name one with --intent NAME or "
+            f"give --goal EXPR (the model's intentions: {listing})",
+            Location(model.source or "<model>"),
+        )
+    script = FaultScript() if options.faults is None else load_faults(options.faults, model)
+    return guarded(model), names, script
+
+
+def build_engine(model: Model, names: Sequence[str], script: FaultScript, *, seed: int,
+                 virtual: bool) -> tuple[Engine, DiscretePlant]:
+    plant = DiscretePlant(model, script, seed=seed)
+    engine = Engine(
+        model,
+        transition_planner=SatPlanner,
+        operation_planner=SatOperationPlanner,
+        drivers=[plant],
+        inline_planning=virtual,
+    )
+    for name in names:
+        engine.start_intention(name)
+    return engine, plant
+
+
+def run_model(model: Model, options: RunOptions, out: IO[str] | None = None) -> int:
+    """Run and report; the exit code."""
+    stream = out or sys.stdout
+    runnable, names, script = prepare(model, options)
+    engine, _ = build_engine(runnable, names, script, seed=options.seed, virtual=options.virtual)
+    _configure_logging(options.log)
+    engine.bus.listen(EventLogger())
+    printer = JsonPrinter(stream) if options.as_json else LinePrinter(stream)
+    engine.bus.listen(printer)
+    loop = virtual_event_loop() if options.virtual else scaled_event_loop(options.speed)
+    received: list[int] = []
+
+    def stop(signum: int) -> Callable[[], None]:
+        def handler() -> None:
+            received.append(signum)
+            engine.request_stop("interrupted" if signum == signal.SIGINT else "terminated")
+
+        return handler
+
+    with asyncio.Runner(loop_factory=lambda: loop) as runner:
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            loop.add_signal_handler(signum, stop(signum))
+        summary = runner.run(engine.run(until=options.until))
+    printer.summary(summary)
+    if received:
+        return EXIT_INTERRUPTED if received[0] == signal.SIGINT else EXIT_TERMINATED
+    return 0 if summary.ok else 1
+
+
+def _configure_logging(path: str | None) -> None:
+    """JSON lines to `path` (`-`: readable lines on standard error); otherwise only errors,
+    on standard error."""
+    import logging
+
+    shared: list[Any] = [
+        structlog.contextvars.merge_contextvars,
+        structlog.processors.add_log_level,
+    ]
+    if path is None:
+        structlog.configure(
+            processors=[*shared, structlog.dev.ConsoleRenderer(colors=sys.stderr.isatty())],
+            wrapper_class=structlog.make_filtering_bound_logger(logging.ERROR),
+            logger_factory=structlog.PrintLoggerFactory(sys.stderr),
+            cache_logger_on_first_use=False,
+        )
+    elif path == "-":
+        structlog.configure(
+            processors=[*shared, structlog.dev.ConsoleRenderer(colors=sys.stderr.isatty())],
+            wrapper_class=structlog.make_filtering_bound_logger(logging.DEBUG),
+            logger_factory=structlog.PrintLoggerFactory(sys.stderr),
+            cache_logger_on_first_use=False,
+        )
+    else:
+        handle = Path(path).open("w", encoding="utf-8")  # noqa: SIM115 (lives with the run)
+        structlog.configure(
+            processors=[*shared, structlog.processors.JSONRenderer(default=str)],
+            wrapper_class=structlog.make_filtering_bound_logger(logging.DEBUG),
+            logger_factory=structlog.WriteLoggerFactory(handle),
+            cache_logger_on_first_use=False,
+        )
+
+
+def _value(value: object) -> str:
+    return format_value(value) if isinstance(value, bool | int | str) else str(value)
+
+
+def describe(event: ev.Event) -> str | None:
+    """The line an event gets in the report, or None for the events not worth one."""
+    if isinstance(event, ev.IntentionChanged):
+        arrow = f"{event.before} → {event.after}" if event.before else event.after
+        return f"intention {event.intention}#{event.instance}: {arrow} ({event.reason})"
+    if isinstance(event, ev.OperationChanged):
+        return f"operation {event.operation}: {event.before} → {event.after} ({event.reason})"
+    if isinstance(event, ev.OperationBlocked):
+        what = f"blocked: {event.reason}" if event.reason else "no longer blocked"
+        return f"operation {event.operation} {what}"
+    if isinstance(event, ev.PlanFound):
+        steps = ", ".join(event.steps[:6]) + (", …" if len(event.steps) > 6 else "")
+        return (
+            f"plan ({event.role}, {event.mode}) for {event.subject}: {event.length} steps in "
+            f"{event.seconds * 1000:.1f} ms" + (f": {steps}" if steps else "")
+        )
+    if isinstance(event, ev.PlanFailed):
+        return f"no plan ({event.role}) for {event.subject}: {event.status}, {event.why}"
+    if isinstance(event, ev.EffectFailed):
+        return f"effect {event.effect} failed: not seen within {_value(event.timeout)} s"
+    if isinstance(event, ev.Unexpected):
+        if event.transition:
+            return f"unexpected: {event.transition} happened where the plan did not expect it"
+        return f"unexpected: {event.variable} {_value(event.before)} → {_value(event.after)}"
+    if isinstance(event, ev.AvailabilityChanged):
+        return f"resource {event.resource} {'is back' if event.available else 'is unavailable'}"
+    if isinstance(event, ev.EngineError):
+        return f"error: {event.message}"
+    if isinstance(event, ev.EngineStopped):
+        return f"stopped: {event.reason}"
+    return None
+
+
+class LinePrinter:
+    def __init__(self, out: IO[str]) -> None:
+        self.out = out
+
+    def __call__(self, event: ev.Event) -> None:
+        line = describe(event)
+        if line is not None:
+            self.out.write(f"{event.at:9.2f} s  {line}\n")
+            self.out.flush()
+
+    def summary(self, summary: Summary) -> None:
+        for line in summary_lines(summary):
+            self.out.write(line + "\n")
+
+
+class JsonPrinter:
+    def __init__(self, out: IO[str]) -> None:
+        self.out = out
+
+    def __call__(self, event: ev.Event) -> None:
+        self.out.write(json.dumps(event.data(), default=str) + "\n")
+
+    def summary(self, summary: Summary) -> None:
+        self.out.write(json.dumps({"summary": summary_data(summary)}, default=str) + "\n")
+
+
+def summary_data(summary: Summary) -> dict[str, Any]:
+    return {
+        "ok": summary.ok,
+        "ended_at": summary.ended_at,
+        "end_reason": summary.end_reason,
+        "start_up_seconds": summary.start_up_seconds,
+        "intentions": [
+            {"name": i.name, "instance": i.number, "state": i.state, "reason": i.reason}
+            for i in summary.intentions
+        ],
+        "completed_operations": dict(summary.completed_operations),
+        "plans": [
+            {"number": p.number, "role": p.role, "subject": p.subject, "reason": p.reason,
+             "status": p.status, "length": p.length, "seconds": p.seconds, "at": p.at}
+            for p in summary.plans
+        ],
+        "errors": list(summary.errors),
+    }
+
+
+def summary_lines(summary: Summary) -> list[str]:
+    lines = ["", f"Run ended after {summary.ended_at:.2f} s: {summary.end_reason}"]
+    lines.append("Intentions:")
+    for i in summary.intentions:
+        lines.append(f"  {i.name}#{i.number}  {i.state}" + (f" ({i.reason})" if i.reason else ""))
+    ops = ", ".join(f"{k} ×{v}" for k, v in summary.completed_operations.items()) or "none"
+    lines.append(f"Operations completed: {ops}")
+    if summary.plans:
+        seconds = sorted(p.seconds for p in summary.plans)
+        found = sum(1 for p in summary.plans if p.status == "found")
+        lines.append(
+            f"Plans: {len(summary.plans)} ({found} found), median {seconds[len(seconds) // 2] * 1000:.1f} ms,"
+            f" slowest {seconds[-1] * 1000:.1f} ms; start-up {summary.start_up_seconds:.2f} s"
+        )
+    lines.append("Errors: " + ("; ".join(summary.errors) if summary.errors else "none"))
+    return lines
