@@ -15,11 +15,11 @@ import time
 from collections import deque
 from collections.abc import Iterator
 
-from seqplan.backends.protocol import CheckResult, Verdict
 from seqplan.domains import Value
 from seqplan.expr import Expr
 from seqplan.model import Model
 from seqplan.planning import Plan, PlanStep
+from seqplan.protocols import CheckResult, Verdict
 from seqplan.system import State, System, compile_expr
 
 Key = tuple[Value, ...]

@@ -60,9 +60,8 @@ class DiscretePlant:
         self._controller_seen = 0.0
         self._lost_applied = False
         self._timers: list[asyncio.TimerHandle] = []
-        self._effects = tuple(
-            t for t in self.system.transitions if t.kind is TransitionKind.EFFECT
-        )
+        self._heartbeat: asyncio.Handle | None = None
+        self._effects = tuple(t for t in self.system.transitions if t.kind is TransitionKind.EFFECT)
         self._mirrored = tuple(
             t for t in self.system.transitions if t.kind is TransitionKind.AUTOMATIC
         )
@@ -80,7 +79,7 @@ class DiscretePlant:
         for fault in self._waiting_faults:
             if fault.at is not None:
                 self._timers.append(self._loop.call_later(fault.at, self._fire, fault))
-        self._timers.append(self._loop.call_soon(self._heartbeat_loop))
+        self._heartbeat = self._loop.call_soon(self._heartbeat_loop)
         self._after_change()
 
     def send_goals(self, values: Mapping[str, Value]) -> None:
@@ -104,6 +103,8 @@ class DiscretePlant:
             self._controller_lost()
         for timer in self._timers:
             timer.cancel()
+        if self._heartbeat is not None:
+            self._heartbeat.cancel()
         for pending in self._pending.values():
             pending.handle.cancel()
         self._pending.clear()
@@ -258,8 +259,13 @@ class DiscretePlant:
         def again() -> None:
             if thaw is not None and self._link is not None and not self._is_frozen(thaw):
                 self._link.report(
-                    {v.name: self.state[v.name] for r in self.model.resources if r.name == thaw
-                     for v in r.variables if v.kind is VarKind.MEASURED}
+                    {
+                        v.name: self.state[v.name]
+                        for r in self.model.resources
+                        if r.name == thaw
+                        for v in r.variables
+                        if v.kind is VarKind.MEASURED
+                    }
                 )
             self._after_change()
 
@@ -276,14 +282,13 @@ class DiscretePlant:
         timeout = self.model.defaults.availability_timeout
         if not self._lost_applied and self._now() - self._controller_seen > timeout:
             self._controller_lost()
-        self._timers = [t for t in self._timers if not t.cancelled()]
-        self._timers.append(self._loop.call_later(timeout / 5, self._heartbeat_loop))
+        self._heartbeat = self._loop.call_later(timeout / 5, self._heartbeat_loop)
 
     def _controller_lost(self) -> None:
         self._lost_applied = True
         changed = False
         for resource in self.model.resources:
-            for name, value in getattr(resource, "controller_lost", ()):
+            for name, value in resource.controller_lost:
                 if self.state[name] != value:
                     self.state[name] = value
                     changed = True

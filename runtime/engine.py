@@ -20,7 +20,9 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+import functools
 import itertools
+import threading
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
@@ -129,6 +131,12 @@ class Engine:
         self._planners: dict[str, Planner] = {}
         self._op_planners: dict[str, OperationPlanner] = {}
         self._executor: ThreadPoolExecutor | None = None
+        self._locks = {
+            f"{level}:{role}": threading.Lock()
+            for level, roles in (("transitions", ROLES), ("operations", ("operations", "recheck")))
+            for role in roles
+        }
+        """One per planner: a role's planner is built once, by whichever thread needs it first."""
 
         self.operation_states: dict[str, str] = {op.name: "idle" for op in model.operations}
         self.blocked: dict[str, str] = {}
@@ -178,6 +186,9 @@ class Engine:
         self._ops_wanted = False
         self._transitions_wanted = False
         self._token: CancelToken | None = None
+        """The main planning call's token: a newer request cancels it."""
+        self._tokens: set[CancelToken] = set()
+        """Every running call's token, cancelled when the engine stops."""
         self._planning_busy = False
         self._plan_wanted: asyncio.Event | None = None
         self._wake: asyncio.Event | None = None
@@ -205,14 +216,22 @@ class Engine:
             raise UnknownIntention(f"no intention '{name}' (the model has: {known})")
         run = IntentionRun(next(self._numbers), found[0], since=self._time_or_zero())
         self.intentions.append(run)
-        self._publish(ev.IntentionChanged, intention=name, instance=run.number, before="",
-                      after="waiting", reason="started")
+        self._publish(
+            ev.IntentionChanged,
+            intention=name,
+            instance=run.number,
+            before="",
+            after="waiting",
+            reason="started",
+        )
         if self._started:
             self._update_intentions()
             self._wakeup()
         return run
 
-    def cancel_intention(self, name_or_number: str | int, reason: str = "cancelled by request") -> bool:
+    def cancel_intention(
+        self, name_or_number: str | int, reason: str = "cancelled by request"
+    ) -> bool:
         """Cancel the unfinished instances of an intention (by name) or one instance (by
         number); True when something was cancelled. The operation planner replans and the
         cell is brought to a quiet state where nothing else needs it."""
@@ -276,6 +295,7 @@ class Engine:
         try:
             await self._start_up()
             tasks = [
+                asyncio.create_task(self._warm_up_in_background(), name="seqplan-warm-up"),
                 asyncio.create_task(self._planning_loop(), name="seqplan-planning"),
                 asyncio.create_task(self._recheck_loop(), name="seqplan-recheck"),
             ]
@@ -291,10 +311,14 @@ class Engine:
             for task in tasks:
                 with contextlib.suppress(asyncio.CancelledError):
                     await task
-            for planner in (*self._planners.values(), *self._op_planners.values()):
+            for token in list(self._tokens):
+                token.cancel()
+            if self._executor is not None:  # no planner is closed while a thread still uses it
+                await asyncio.to_thread(self._executor.shutdown, wait=True, cancel_futures=True)
+            for planner in self._planners.values():
                 planner.close()
-            if self._executor is not None:
-                self._executor.shutdown(wait=False, cancel_futures=True)
+            for op_planner in self._op_planners.values():
+                op_planner.close()
             self._publish(ev.EngineStopped, reason=end_reason)
             self.bus.close()
         return self.summary(end_reason)
@@ -323,7 +347,11 @@ class Engine:
         self.start_up_seconds = loop.time() - started
         self._started = True
         self._send_goals(
-            {n: v for n, v in self.runner.state.items() if self.model.variables[n].kind is VarKind.GOAL}
+            {
+                n: v
+                for n, v in self.runner.state.items()
+                if self.model.variables[n].kind is VarKind.GOAL
+            }
         )
         if not self.intentions:
             for intention in self.model.intentions:
@@ -332,14 +360,34 @@ class Engine:
         self._update_intentions()
 
     def _build_planners(self) -> None:
+        """The planners the first plans need, encoders built (SEMANTICS: at start-up, not on
+        the first request); the other roles' are built by `_warm_up` in the background."""
+        self._transition_planner("transitions")
+        self._operation_planner("operations")
+
+    async def _warm_up_in_background(self) -> None:
+        await self._in_thread(self._warm_up)
+
+    def _warm_up(self) -> None:
         for role in ROLES:
-            planner = self._transition_factory(self.model)
-            planner.prepare()
-            self._planners[role] = planner
-        for role in ("operations", "recheck"):
-            op_planner = self._operation_factory(self.model)
-            op_planner.prepare()
-            self._op_planners[role] = op_planner
+            self._transition_planner(role)
+        self._operation_planner("recheck")
+
+    def _transition_planner(self, role: str) -> Planner:
+        with self._locks[f"transitions:{role}"]:
+            planner = self._planners.get(role)
+            if planner is None:
+                planner = self._planners[role] = self._transition_factory(self.model)
+                planner.prepare()
+            return planner
+
+    def _operation_planner(self, role: str) -> OperationPlanner:
+        with self._locks[f"operations:{role}"]:
+            planner = self._op_planners.get(role)
+            if planner is None:
+                planner = self._op_planners[role] = self._operation_factory(self.model)
+                planner.prepare()
+            return planner
 
     async def _main_loop(self, until: float | None) -> str:
         assert self._wake is not None
@@ -390,9 +438,9 @@ class Engine:
             return f"reached {until:g} s"
         if not self.intentions:
             return ""
-        if all(r.finished for r in self.intentions) and not self._quiet:
-            if not self._planning_busy and not self._wanted():
-                return "every intention finished"
+        settled = not self._quiet and not self._planning_busy and not self._wanted()
+        if settled and all(r.finished for r in self.intentions):
+            return "every intention finished"
         if self._is_stuck():
             if self._stuck_since is None:
                 self._stuck_since = now
@@ -448,7 +496,9 @@ class Engine:
         self._check_availability(now)
         updates, self._updates = self._updates, {}
         before = self.runner.state
-        result = tick(self.system, self.runner, updates, now, disabled=self._switched_off_controlled())
+        result = tick(
+            self.system, self.runner, updates, now, disabled=self._switched_off_controlled()
+        )
         self.runner = result.runner
         self._publish_tick(result, before)
         self._send_goals(result.goals)
@@ -466,18 +516,31 @@ class Engine:
 
     def _publish_tick(self, result: TickResult, before: Mapping[str, Value]) -> None:
         for observed in result.observed:
-            self._publish(ev.EffectObserved, effect=observed.effect, step=observed.step,
-                          seconds=observed.at - observed.started, in_order=observed.in_order)
+            self._publish(
+                ev.EffectObserved,
+                effect=observed.effect,
+                step=observed.step,
+                seconds=observed.at - observed.started,
+                in_order=observed.in_order,
+            )
         for taken in result.taken:
-            self._publish(ev.TransitionTaken, transition=taken.transition,
-                          transition_kind=taken.kind.value, step=taken.step)
+            self._publish(
+                ev.TransitionTaken,
+                transition=taken.transition,
+                transition_kind=taken.kind.value,
+                step=taken.step,
+            )
         for name in result.timed_out:
             self._publish(ev.EffectFailed, effect=name, timeout=self._timeout_of(name))
         for name in result.cleared:
             self._publish(ev.EffectCleared, effect=name)
         for surprise in result.unexpected:
-            self._publish(ev.Unexpected, variable=surprise.variable, before=surprise.before,
-                          after=surprise.after)
+            self._publish(
+                ev.Unexpected,
+                variable=surprise.variable,
+                before=surprise.before,
+                after=surprise.after,
+            )
         changes = {n: v for n, v in result.state.items() if before[n] != v}
         if changes:
             self._publish(ev.StateChanged, changes=changes)
@@ -491,8 +554,9 @@ class Engine:
         if not (off_plan or result.unexpected):
             return
         progress = self.runner.progress
-        if not plan_still_reaches(self.system, self.problem, progress.plan, progress.done,
-                                  self.runner.state):
+        if not plan_still_reaches(
+            self.system, self.problem, progress.plan, progress.done, self.runner.state
+        ):
             what = ", ".join([*off_plan, *(u.variable for u in result.unexpected)])
             self._drop_plan()
             self._request("transitions", f"the plan no longer reaches its goal after {what}")
@@ -589,20 +653,18 @@ class Engine:
         for variant in op.variants:
             names |= variables_of(variant.goal)
             names |= {a.target for a in variant.actions}
-        return frozenset(
-            r for n in names if (r := self.model.variables[n].resource) is not None
-        )
+        return frozenset(r for n in names if (r := self.model.variables[n].resource) is not None)
 
     # intentions and operations -----------------------------------------------------------
 
     def _update_intentions(self) -> None:
         state = self.runner.state
         for run in self.intentions:
-            if run.state in ("executing", "error", "waiting") and holds(run.intention.goal, state):
-                if run.state != "waiting" or self._may_start(run):
-                    self._set_intention(run, "done", "its goal holds")
-                    self._request("operations", f"intention {run.label} done")
-                    continue
+            startable = run.state != "waiting" or self._may_start(run)
+            if not run.finished and startable and holds(run.intention.goal, state):
+                self._set_intention(run, "done", "its goal holds")
+                self._request("operations", f"intention {run.label} done")
+                continue
             if run.state == "waiting" and self._may_start(run):
                 pre = run.intention.pre
                 if pre is None or holds(pre, state):
@@ -635,8 +697,14 @@ class Engine:
         before, run.state, run.reason, run.since = run.state, state, reason, self.now()
         if state == "executing":
             run.completed = set()
-        self._publish(ev.IntentionChanged, intention=run.name, instance=run.number,
-                      before=before, after=state, reason=reason)
+        self._publish(
+            ev.IntentionChanged,
+            intention=run.name,
+            instance=run.number,
+            before=before,
+            after=state,
+            reason=reason,
+        )
 
     def _set_operation(self, op: str, state: str, reason: str) -> None:
         before = self.operation_states[op]
@@ -655,7 +723,9 @@ class Engine:
         for run in self.intentions:
             if run.state == "executing":
                 run.completed.add(op)
-        verdict = Completion.UNPLANNED if self.schedule is None else self.schedule.completed(op, variant)
+        verdict = (
+            Completion.UNPLANNED if self.schedule is None else self.schedule.completed(op, variant)
+        )
         if verdict is Completion.AS_PLANNED and before == "executing":
             self._start_ready()
             if self._active_operations():
@@ -671,7 +741,9 @@ class Engine:
     def _active_operations(self) -> list[str]:
         """Executing and not blocked: what the transition planner plans for."""
         return [
-            op for op, s in self.operation_states.items() if s == "executing" and op not in self.blocked
+            op
+            for op, s in self.operation_states.items()
+            if s == "executing" and op not in self.blocked
         ]
 
     def _follow(self, plan: OperationPlan) -> None:
@@ -763,8 +835,12 @@ class Engine:
                 if state == "executing":
                     self._set_operation(op, "idle", "no intention needs it")
             return
-        result = await self._solve_operations("operations", self._operation_problem(executing),
-                                              reason, ", ".join(r.label for r in executing))
+        result = await self._solve_operations(
+            "operations",
+            self._operation_problem(executing),
+            reason,
+            ", ".join(r.label for r in executing),
+        )
         if result is None:
             return
         if result.status is PlanStatus.FOUND and result.plan is not None:
@@ -786,7 +862,7 @@ class Engine:
     async def _solve_operations(
         self, role: str, problem: OperationProblem, reason: str, subject: str
     ) -> OperationResult | None:
-        planner = self._op_planners[role]
+        planner = self._operation_planner(role)
         number = next(self._plan_numbers)
         self._publish(ev.PlanRequested, role=role, reason=reason, subject=subject)
         started = self.now()
@@ -800,11 +876,26 @@ class Engine:
                 f"{s.kind.value} {s.operation}" + (f" ({s.variant})" if s.variant else "")
                 for s in result.plan.steps
             )
-            self._publish(ev.PlanFound, role=role, reason=reason, subject=subject,
-                          mode="operations", length=length, seconds=result.seconds, steps=steps)
+            self._publish(
+                ev.PlanFound,
+                role=role,
+                reason=reason,
+                subject=subject,
+                mode="operations",
+                length=length,
+                seconds=result.seconds,
+                steps=steps,
+            )
         else:
-            self._publish(ev.PlanFailed, role=role, reason=reason, subject=subject,
-                          status=result.status.value, why=result.reason, seconds=result.seconds)
+            self._publish(
+                ev.PlanFailed,
+                role=role,
+                reason=reason,
+                subject=subject,
+                status=result.status.value,
+                why=result.reason,
+                seconds=result.seconds,
+            )
         return result
 
     # planning: the transition level ------------------------------------------------------
@@ -832,7 +923,9 @@ class Engine:
         goal: Expr = TRUE
         if quiet:
             used = frozenset().union(*(self._uses[op] for op in ops))
-            resources = None if not ops else [r.name for r in self.model.resources if r.name not in used]
+            resources = (
+                None if not ops else [r.name for r in self.model.resources if r.name not in used]
+            )
             goal = quiet_goal(self.system, resources=resources, disabled=disabled)
         return PlanningProblem(
             initial=self.runner.state,
@@ -903,7 +996,9 @@ class Engine:
                     continue
             self._set_operation(op, "error", f"no plan: {why}")
         if failing:
-            self._request("operations", "operations in error: " + ", ".join(op for op, _ in failing))
+            self._request(
+                "operations", "operations in error: " + ", ".join(op for op, _ in failing)
+            )
         elif first_plan is not None:
             # each has a plan alone but not together: run them one after another
             self._adopt(*first_plan)
@@ -921,7 +1016,7 @@ class Engine:
     async def _solve(
         self, role: str, problem: PlanningProblem, reason: str, subject: str
     ) -> PlanResult | None:
-        planner = self._planners[role]
+        planner = self._transition_planner(role)
         number = next(self._plan_numbers)
         self._publish(ev.PlanRequested, role=role, reason=reason, subject=subject)
         started = self.now()
@@ -930,16 +1025,30 @@ class Engine:
             return None
         plan = result.plan
         length = 0 if plan is None else len(plan.steps)
-        self._record(number, role, reason, subject, result.status, length, result.stats.seconds,
-                     started)
+        self._record(
+            number, role, reason, subject, result.status, length, result.stats.seconds, started
+        )
         if result.status is PlanStatus.FOUND and plan is not None:
-            self._publish(ev.PlanFound, role=role, reason=reason, subject=subject,
-                          mode=result.stats.mode.value, length=length,
-                          seconds=result.stats.seconds, steps=plan.transitions)
+            self._publish(
+                ev.PlanFound,
+                role=role,
+                reason=reason,
+                subject=subject,
+                mode=result.stats.mode.value,
+                length=length,
+                seconds=result.stats.seconds,
+                steps=plan.transitions,
+            )
         else:
-            self._publish(ev.PlanFailed, role=role, reason=reason, subject=subject,
-                          status=result.status.value, why=result.reason,
-                          seconds=result.stats.seconds)
+            self._publish(
+                ev.PlanFailed,
+                role=role,
+                reason=reason,
+                subject=subject,
+                status=result.status.value,
+                why=result.reason,
+                seconds=result.stats.seconds,
+            )
         return result
 
     async def _cancellable(self, call: Callable[[CancelToken], R]) -> R | None:
@@ -947,9 +1056,11 @@ class Engine:
         and its answer, if any, is stale)."""
         token = CancelToken()
         self._token = token
+        self._tokens.add(token)
         try:
             result = await self._in_thread(lambda: call(token))
         finally:
+            self._tokens.discard(token)
             if self._token is token:
                 self._token = None
         return None if token.cancelled else result
@@ -975,37 +1086,59 @@ class Engine:
                 continue
             problem = self.transition_problem([op])
             result = await self._solve_quietly("recheck", problem)
-            if result is not None and result.status is PlanStatus.FOUND:
+            if result.status is PlanStatus.FOUND:
                 self._set_operation(op, "idle", "a plan exists again")
                 recovered.append(op)
         for run in self.intentions:
             if run.state != "error":
                 continue
-            op_planner = self._op_planners["recheck"]
-            problem_ops = self._operation_problem([run])
-            answer = await self._in_thread(lambda p=problem_ops: op_planner.plan(p, None))
+            answer = await self._background(
+                functools.partial(
+                    self._operation_planner("recheck").plan, self._operation_problem([run])
+                )
+            )
             if answer.status is PlanStatus.FOUND:
                 self._set_intention(run, "executing", "an operation plan exists again")
                 recovered.append(run.label)
         if recovered:
             self._request("operations", "back from error: " + ", ".join(recovered))
 
-    async def _solve_quietly(self, role: str, problem: PlanningProblem) -> PlanResult | None:
-        planner = self._planners[role]
-        return await self._in_thread(lambda: planner.plan(problem, None))
+    async def _solve_quietly(self, role: str, problem: PlanningProblem) -> PlanResult:
+        planner = self._transition_planner(role)
+        return await self._background(lambda token: planner.plan(problem, token))
+
+    async def _background(self, call: Callable[[CancelToken], R]) -> R:
+        """A planning call no newer request interrupts (the recheck's)."""
+        token = CancelToken()
+        self._tokens.add(token)
+        try:
+            return await self._in_thread(lambda: call(token))
+        finally:
+            self._tokens.discard(token)
 
     # small things ------------------------------------------------------------------------
 
-    def _record(self, number: int, role: str, reason: str, subject: str, status: PlanStatus,
-                length: int, seconds: float, at: float) -> None:
-        self.plans.append(PlanRecord(number, role, reason, subject, status.value, length, seconds, at))
+    def _record(
+        self,
+        number: int,
+        role: str,
+        reason: str,
+        subject: str,
+        status: PlanStatus,
+        length: int,
+        seconds: float,
+        at: float,
+    ) -> None:
+        self.plans.append(
+            PlanRecord(number, role, reason, subject, status.value, length, seconds, at)
+        )
 
     def _error(self, message: str, subject: str) -> None:
         self.errors.append(message)
         self._publish(ev.EngineError, message=message, subject=subject)
 
     def _publish(self, kind: type[ev.Event], **fields: object) -> None:
-        self.bus.publish(kind(self._time_or_zero(), **fields))  # type: ignore[arg-type]
+        self.bus.publish(kind(self._time_or_zero(), **fields))
 
     def _time_or_zero(self) -> float:
         return 0.0 if self._loop is None else self._loop.time() - self._t0

@@ -287,4 +287,3 @@ class EventBus:
     def close(self) -> None:
         for subscription in list(self._subscriptions):
             subscription.close()
-

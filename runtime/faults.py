@@ -102,9 +102,7 @@ class _Reader:
         self.file = file
         self.model = model
         self.sink = ErrorSink()
-        self.effects = {
-            t.name for t in model.all_transitions if t.kind is TransitionKind.EFFECT
-        }
+        self.effects = {t.name for t in model.all_transitions if t.kind is TransitionKind.EFFECT}
 
     def at(self, line: int, column: int, width: int = 1) -> Location:
         snippet = self.lines[line] if 0 <= line < len(self.lines) else None
@@ -129,13 +127,19 @@ class _Reader:
         if root is None:
             return FaultScript()
         if not isinstance(root, CommentedMap):
-            self.error("a fault script is a mapping with `delays:` and `faults:`",
-                       Location(self.file, 1, 1), "")
+            self.error(
+                "a fault script is a mapping with `delays:` and `faults:`",
+                Location(self.file, 1, 1),
+                "",
+            )
             return FaultScript()
         for key in root:
             if key not in ("delays", "faults"):
-                self.error(f"unknown key '{key}' (expected delays or faults)",
-                           self.key_at(root, str(key)), str(key))
+                self.error(
+                    f"unknown key '{key}' (expected delays or faults)",
+                    self.key_at(root, str(key)),
+                    str(key),
+                )
         delays = self.delays(root["delays"], root) if "delays" in root else Delays()
         faults: list[Fault] = []
         if "faults" in root:
@@ -160,8 +164,11 @@ class _Reader:
 
     def delays(self, node: Any, root: CommentedMap) -> Delays:
         if not isinstance(node, CommentedMap):
-            self.error("`delays:` is a mapping (default, jitter, effects)",
-                       self.value_at(root, "delays"), "delays")
+            self.error(
+                "`delays:` is a mapping (default, jitter, effects)",
+                self.value_at(root, "delays"),
+                "delays",
+            )
             return Delays()
         default, jitter, effects = 0.5, 0.0, {}
         for key in node:
@@ -170,25 +177,36 @@ class _Reader:
                 default = self.duration(node, "default", path) or default
             elif key == "jitter":
                 value = node["jitter"]
-                if isinstance(value, int | float) and not isinstance(value, bool) and 0 <= value < 1:
+                if (
+                    isinstance(value, int | float)
+                    and not isinstance(value, bool)
+                    and 0 <= value < 1
+                ):
                     jitter = float(value)
                 else:
-                    self.error("jitter is a fraction from 0 up to (not including) 1, like 0.2",
-                               self.value_at(node, "jitter"), path)
+                    self.error(
+                        "jitter is a fraction from 0 up to (not including) 1, like 0.2",
+                        self.value_at(node, "jitter"),
+                        path,
+                    )
             elif key == "effects" and isinstance(node["effects"], CommentedMap):
                 table = node["effects"]
                 for name in table:
                     where = self.key_at(table, str(name))
                     if name not in self.effects:
-                        self.error(f"unknown effect '{name}'{self.effect_hint()}", where,
-                                   f"{path}.{name}")
+                        self.error(
+                            f"unknown effect '{name}'{self.effect_hint()}", where, f"{path}.{name}"
+                        )
                         continue
                     seconds = self.duration(table, str(name), f"{path}.{name}")
                     if seconds is not None:
                         effects[str(name)] = seconds
             else:
-                self.error(f"unknown key '{key}' (expected default, jitter or effects)",
-                           self.key_at(node, str(key)), path)
+                self.error(
+                    f"unknown key '{key}' (expected default, jitter or effects)",
+                    self.key_at(node, str(key)),
+                    path,
+                )
         return Delays(default, jitter, effects)
 
     def effect_hint(self) -> str:
@@ -200,15 +218,22 @@ class _Reader:
         path = f"faults[{index}]"
         if not isinstance(item, CommentedMap):
             line, column = items.lc.item(index)
-            self.error("a fault is a mapping like {at: 2s, drop: conveyor.arrive}",
-                       self.at(line, column), path)
+            self.error(
+                "a fault is a mapping like {at: 2s, drop: conveyor.arrive}",
+                self.at(line, column),
+                path,
+            )
             return None
         where = self.at(item.lc.line, item.lc.col)
         actions = [k for k in item if k in ACTIONS]
         for key in item:
             if key not in (*ACTIONS, "at", "when", "for", "by"):
-                self.error(f"unknown key '{key}' (a fault has at or when, and one of "
-                           f"{', '.join(ACTIONS)})", self.key_at(item, str(key)), path)
+                self.error(
+                    f"unknown key '{key}' (a fault has at or when, and one of "
+                    f"{', '.join(ACTIONS)})",
+                    self.key_at(item, str(key)),
+                    path,
+                )
         if len(actions) != 1:
             self.error(f"a fault needs exactly one of {', '.join(ACTIONS)}", where, path)
             return None
@@ -218,7 +243,9 @@ class _Reader:
         if "when" in item:
             when = self.condition(item, f"{path}.when")
         if ("at" in item) == ("when" in item):
-            self.error("a fault needs exactly one of at (a time) or when (a condition)", where, path)
+            self.error(
+                "a fault needs exactly one of at (a time) or when (a condition)", where, path
+            )
             return None
         seconds = None
         extra = {"drop": "for", "freeze": "for", "delay": "by"}.get(action)
@@ -241,23 +268,32 @@ class _Reader:
     def effect(self, item: CommentedMap, key: str, path: str) -> str:
         name = str(item[key])
         if name not in self.effects:
-            self.error(f"unknown effect '{name}'{self.effect_hint()}",
-                       self.value_at(item, key), f"{path}.{key}")
+            self.error(
+                f"unknown effect '{name}'{self.effect_hint()}",
+                self.value_at(item, key),
+                f"{path}.{key}",
+            )
         return name
 
     def resource(self, item: CommentedMap, path: str) -> str:
         name = str(item["freeze"])
         known = [r.name for r in self.model.resources]
         if name not in known:
-            self.error(f"unknown resource '{name}' (the model's: {', '.join(known)})",
-                       self.value_at(item, "freeze"), f"{path}.freeze")
+            self.error(
+                f"unknown resource '{name}' (the model's: {', '.join(known)})",
+                self.value_at(item, "freeze"),
+                f"{path}.freeze",
+            )
         return name
 
     def assignments(self, item: CommentedMap, path: str) -> dict[str, Value]:
         node = item["set"]
         if not isinstance(node, CommentedMap):
-            self.error("`set:` maps measured variables to values, like {conveyor.s2: false}",
-                       self.value_at(item, "set"), f"{path}.set")
+            self.error(
+                "`set:` maps measured variables to values, like {conveyor.s2: false}",
+                self.value_at(item, "set"),
+                f"{path}.set",
+            )
             return {}
         found: dict[str, Value] = {}
         for key in node:
@@ -271,8 +307,12 @@ class _Reader:
                     self.error(error.message, where, f"{path}.set.{key}")
                 continue
             if self.model.variables[name].kind is not VarKind.MEASURED:
-                self.error(f"{name} is a {self.model.variables[name].kind.value} variable: the "
-                           "world changes measured variables only", where, f"{path}.set.{key}")
+                self.error(
+                    f"{name} is a {self.model.variables[name].kind.value} variable: the "
+                    "world changes measured variables only",
+                    where,
+                    f"{path}.set.{key}",
+                )
                 continue
             found[name] = value
         return found

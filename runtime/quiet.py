@@ -87,4 +87,3 @@ def _disjunction(parts: list[Expr]) -> Expr:
     for part in parts[1:]:
         result = Binary("||", result, part)
     return result
-

@@ -12,7 +12,7 @@ from dataclasses import replace
 
 from seqplan.domains import BoolDomain
 from seqplan.expr import Action, Const, Not, Var, variables_of
-from seqplan.model import Intention, Model, Operation, Variable, VarKind, Variant
+from seqplan.model import Intention, Model, Operation, Variable, Variant, VarKind
 from seqplan.query import resolve_predicate
 
 
@@ -51,4 +51,3 @@ def with_goal_intention(model: Model, text: str, source: str = "--goal") -> tupl
         forbidden=None,
     )
     return extended, intention_name
-

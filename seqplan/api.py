@@ -21,6 +21,7 @@ from seqplan.compile import compile_model
 from seqplan.domains import BoolDomain, Domain, EnumDomain, RangeDomain, Value
 from seqplan.draft import (
     DraftIntention,
+    DraftLostValue,
     DraftModel,
     DraftOperation,
     DraftOperationSpec,
@@ -191,12 +192,44 @@ class ModelBuilder(_Builder):
         self._draft = DraftModel(name=name, defaults=defaults or Defaults())
         self._resources: dict[str, ResourceBuilder] = {}
 
-    def resource(self, name: str, doc: str = "") -> ResourceBuilder:
-        """The resource of that name, declared on first use."""
+    def resource(
+        self,
+        name: str,
+        doc: str = "",
+        *,
+        operator: bool | None = None,
+        controller_lost: Mapping[str, Value] | None = None,
+    ) -> ResourceBuilder:
+        """The resource of that name, declared on first use.
+
+        `operator=True` marks a person (`operator: true`); `controller_lost` maps goal
+        variables to the values the device takes by itself without a controller. Either, when
+        given on a later call, replaces what an earlier call set.
+        """
+        where = _call_site()
         if name not in self._resources:
-            draft = DraftResource(Named(name, _call_site()), f"resources.{name}", doc=doc)
+            draft = DraftResource(Named(name, where), f"resources.{name}", doc=doc)
             self._draft.resources.append(draft)
             self._resources[name] = ResourceBuilder(draft, self._errors)
+        draft = self._resources[name]._draft
+        if operator is not None:
+            if isinstance(operator, bool):
+                draft.operator = operator
+            else:
+                self._errors.append(
+                    ModelError(
+                        f"operator is True or False, not {operator!r}",
+                        where,
+                        f"{draft.path}.operator",
+                    )
+                )
+        if controller_lost is not None:
+            draft.controller_lost = [
+                DraftLostValue(
+                    Named(variable, where), value, where, f"{draft.path}.controller_lost.{variable}"
+                )
+                for variable, value in controller_lost.items()
+            ]
         return self._resources[name]
 
     def decision(

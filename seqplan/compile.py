@@ -7,13 +7,15 @@ initial state that satisfies the resource specifications (§5).
 
 from __future__ import annotations
 
+import difflib
 import re
 from collections.abc import Callable, Iterable
 from typing import TypeVar
 
-from seqplan.domains import EnumDomain, RangeDomain, format_value
+from seqplan.domains import BoolDomain, Domain, EnumDomain, RangeDomain, Value, format_value
 from seqplan.draft import (
     DraftIntention,
+    DraftLostValue,
     DraftModel,
     DraftOperation,
     DraftOperationSpec,
@@ -113,6 +115,8 @@ class _Compiler:
                 ),
                 specs=_present(self.spec(s, r.name.name) for s in r.specs),
                 doc=r.doc,
+                operator=r.operator,
+                controller_lost=self.controller_lost(r.name.name, r.controller_lost),
             )
             for r, vs in resources_vars
         )
@@ -216,6 +220,63 @@ class _Compiler:
             doc=draft.doc,
             location=draft.name.location,
         )
+
+    def controller_lost(
+        self, resource: str, drafts: list[DraftLostValue]
+    ) -> tuple[tuple[str, Value], ...]:
+        """`controller_lost:` checked: the resource's own goal variables, values in domain."""
+        own = [v for v in self.variables.values() if v.resource == resource]
+        goals = [v.local_name for v in own if v.kind is VarKind.GOAL]
+        listed = f" ({', '.join(goals)})" if goals else ", and it has none"
+        found: dict[str, Value] = {}
+        for draft in drafts:
+            written = draft.name.name
+            full = written if "." in written else f"{resource}.{written}"
+            if full in self.broken:
+                continue
+            variable = self.variables.get(full)
+            owner = written.split(".", 1)[0] if "." in written else resource
+            if variable is None or variable.resource is None:
+                close = difflib.get_close_matches(written, goals, n=1)
+                hint = f"; did you mean '{close[0]}'?" if close else ""
+                self.sink.add(
+                    f"unknown variable '{written}': controller_lost lists goal variables of"
+                    f" {resource}{listed}{hint}",
+                    draft.name.location,
+                    draft.path,
+                )
+            elif owner != resource:
+                self.sink.add(
+                    f"{full} belongs to the resource {owner}: controller_lost lists the goal"
+                    f" variables of {resource}{listed}; write {owner}'s under {owner}",
+                    draft.name.location,
+                    draft.path,
+                )
+            elif variable.kind is not VarKind.GOAL:
+                self.sink.add(
+                    f"{full} is {_article(variable.kind.value)} variable: controller_lost"
+                    f" lists goal variables of {resource}{listed}, the commands the device"
+                    " falls back to",
+                    draft.name.location,
+                    draft.path,
+                )
+            elif full in found:
+                self.sink.add(
+                    f"{full} is written twice in controller_lost", draft.name.location, draft.path
+                )
+            else:
+                value = _coerce(draft.value, variable.domain)
+                if variable.domain.contains(value):
+                    found[full] = value
+                else:
+                    self.sink.add(
+                        f"value '{format_value(value)}' is not in the domain"
+                        f" {variable.domain} of {full}",
+                        draft.value_location,
+                        draft.path,
+                    )
+        order = [v.name for v in own]
+        return tuple(sorted(found.items(), key=lambda item: order.index(item[0])))
 
     # expressions -------------------------------------------------------------------------
 
@@ -564,6 +625,22 @@ def _by_kind(items: tuple[V, ...], order: list[K]) -> tuple[V, ...]:
     """Declarations grouped by kind, as the file format writes them; otherwise as declared."""
     rank = {kind: i for i, kind in enumerate(order)}
     return tuple(sorted(items, key=lambda item: rank[item.kind]))  # type: ignore[index]
+
+
+def _article(word: str) -> str:
+    return f"{'an' if word[0] in 'aeiou' else 'a'} {word}"
+
+
+def _coerce(value: Value, domain: Domain) -> Value:
+    """A quoted `"true"` or `"3"` read as the domain's value, as initial values are."""
+    if isinstance(value, str) and isinstance(domain, BoolDomain) and value in ("true", "false"):
+        return value == "true"
+    if isinstance(value, str) and isinstance(domain, RangeDomain):
+        try:
+            return int(value)
+        except ValueError:
+            return value
+    return value
 
 
 def _present(items: Iterable[T | None]) -> tuple[T, ...]:

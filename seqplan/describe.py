@@ -131,6 +131,8 @@ def describe_model(model: Model) -> dict[str, Any]:
                 "variables": [describe_variable(v) for v in r.variables],
                 "transitions": [describe_transition(t) for t in r.transitions],
                 "specs": [describe_spec(s) for s in r.specs],
+                "operator": r.operator,
+                "controller_lost": dict(r.controller_lost),
                 "doc": r.doc,
             }
             for r in model.resources

@@ -91,6 +91,16 @@ class DraftSpec:
 
 
 @dataclass
+class DraftLostValue:
+    """One entry of `controller_lost:`: a goal variable as written and the value it takes."""
+
+    name: Named
+    value: Value
+    value_location: Location
+    path: str
+
+
+@dataclass
 class DraftResource:
     name: Named
     path: str
@@ -98,6 +108,8 @@ class DraftResource:
     transitions: list[DraftTransition] = field(default_factory=list)
     specs: list[DraftSpec] = field(default_factory=list)
     doc: str = ""
+    operator: bool = False
+    controller_lost: list[DraftLostValue] = field(default_factory=list)
 
 
 @dataclass

@@ -28,6 +28,7 @@ from seqplan.compile import compile_model
 from seqplan.domains import BoolDomain, Domain, EnumDomain, RangeDomain, Value
 from seqplan.draft import (
     DraftIntention,
+    DraftLostValue,
     DraftModel,
     DraftOperation,
     DraftOperationSpec,
@@ -74,7 +75,14 @@ TRANSITION_SECTIONS = {
     "effects": TransitionKind.EFFECT,
     "maintenance": TransitionKind.MAINTENANCE,
 }
-RESOURCE_KEYS = (*VARIABLE_SECTIONS, *TRANSITION_SECTIONS, "specs", "doc")
+RESOURCE_KEYS = (
+    *VARIABLE_SECTIONS,
+    *TRANSITION_SECTIONS,
+    "specs",
+    "operator",
+    "controller_lost",
+    "doc",
+)
 DURATION_DEFAULTS = (
     "effect_timeout",
     "tick_period",
@@ -157,6 +165,7 @@ class _Reader:
         self.lines = text.splitlines()
         self.sink = ErrorSink()
         self.broken: set[str] = set()
+        self.complex_keys = False
 
     # locations ---------------------------------------------------------------------------
 
@@ -317,6 +326,8 @@ class _Reader:
     def read(self) -> DraftModel | None:
         try:
             self.duplicate_keys(_yaml().compose(self.text), "")
+            if self.complex_keys:  # ruamel.yaml cannot build such a mapping
+                return None
             yaml = _yaml()
             yaml.allow_duplicate_keys = True  # reported above, every one of them
             root = yaml.load(self.text)
@@ -369,7 +380,15 @@ class _Reader:
             for key, value in node.value:
                 name = str(key.value) if isinstance(key, ScalarNode) else "?"
                 mark = key.start_mark
-                if name in seen:
+                if not isinstance(key, ScalarNode):  # `? ` before a mapping or a list
+                    self.complex_keys = True
+                    self.error(
+                        "a key must be a name, not a mapping or a list (a '?' at the start"
+                        " of a line makes one)",
+                        self.at(mark.line, mark.column),
+                        path,
+                    )
+                elif name in seen:
                     self.error(
                         f"duplicate key '{name}' (first written at line {seen[name]}); every"
                         " name may appear once in its section",
@@ -471,9 +490,43 @@ class _Reader:
             self.subsection(mapping, section, path, "transitions", read_t)
         read_s = partial(self.spec, out=resource.specs)
         self.subsection(mapping, "specs", path, "specifications", read_s)
+        if "operator" in mapping:
+            operator = mapping["operator"]
+            if isinstance(operator, bool):
+                resource.operator = operator
+            else:
+                self.error(
+                    f"expected true or false, found {_kind(operator)}",
+                    self.value_at(mapping, "operator"),
+                    _join(path, "operator"),
+                )
+        read_l = partial(self.lost_value, out=resource.controller_lost)
+        self.subsection(mapping, "controller_lost", path, "goal variables and values", read_l)
         if "doc" in mapping:
             resource.doc = self.doc(mapping, path)
         draft.resources.append(resource)
+
+    def lost_value(
+        self, parent: CommentedMap, key: Any, path: str, out: list[DraftLostValue]
+    ) -> None:
+        """One `controller_lost:` entry; what it means is checked by the compiler."""
+        value, where = parent[key], self.value_at(parent, key)
+        plain: Value | None = None
+        if isinstance(value, bool):
+            plain = value
+        elif isinstance(value, int):
+            plain = int(value)
+        elif isinstance(value, str):
+            plain = str(value)
+        if plain is not None:
+            out.append(DraftLostValue(self.named(parent, key), plain, where, path))
+        else:
+            self.error(
+                f"expected a value of the variable's domain (true, 3 or a name), found"
+                f" {_kind(value)}",
+                where,
+                path,
+            )
 
     def variable(
         self,

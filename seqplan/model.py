@@ -115,6 +115,11 @@ class Resource:
     transitions: tuple[Transition, ...]
     specs: tuple[Spec, ...]
     doc: str = ""
+    operator: bool = False
+    """A person (SEMANTICS §7): goal variables are instructions, effects the person's work."""
+    controller_lost: tuple[tuple[str, Value], ...] = ()
+    """Goal values (full names, in declaration order) the device takes by itself when the
+    controller is lost (SEMANTICS §9, "Stopping"); its driver applies them."""
 
 
 @dataclass(frozen=True)

@@ -112,10 +112,18 @@ def _defaults(defaults: Defaults) -> CommentedMap:
 
 def _resource(resource: Resource) -> CommentedMap:
     out = CommentedMap()
+    if resource.operator:
+        out["operator"] = True
     for var_kind in (VarKind.MEASURED, VarKind.GOAL, VarKind.ESTIMATED):
         declared = [v for v in resource.variables if v.kind is var_kind]
         if declared:
             out[var_kind.value] = CommentedMap((v.local_name, _variable(v)) for v in declared)
+    if resource.controller_lost:
+        lost = CommentedMap(
+            (name.rsplit(".", 1)[-1], _initial(value)) for name, value in resource.controller_lost
+        )
+        lost.fa.set_flow_style()
+        out["controller_lost"] = lost
     for kind, section in SECTION_OF_KIND.items():
         chosen = [t for t in resource.transitions if t.kind is kind]
         if chosen:

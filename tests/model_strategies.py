@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 from hypothesis import strategies as st
 
 from seqplan import Defaults, Model, ModelBuilder
+from seqplan.api import DomainLike
 from seqplan.domains import BoolDomain, Domain, EnumDomain, RangeDomain, Value
 from seqplan.expr import Action, Binary, Const, Expr, Not, Var, format_actions, format_expr
 from seqplan.model import VarKind
@@ -51,10 +52,10 @@ def _of(variables: list[Var_], kind: type) -> list[Var_]:
 @st.composite
 def int_terms(draw: st.DrawFn, variables: list[Var_], depth: int = 2) -> Expr:
     ranges = _of(variables, RangeDomain)
-    leaves = [st.integers(-2, 6).map(lambda n: Const(n))]
+    leaves: list[st.SearchStrategy[Expr]] = [st.integers(-2, 6).map(lambda n: Const(n))]
     if ranges:
         leaves.append(st.sampled_from(ranges).map(lambda v: Var(v.name)))
-    leaf = st.one_of(*leaves)
+    leaf: st.SearchStrategy[Expr] = st.one_of(*leaves)
     if depth == 0 or not ranges:
         return draw(leaf)
     op = draw(st.sampled_from(["+", "-"]))
@@ -75,7 +76,7 @@ def predicates(draw: st.DrawFn, variables: list[Var_], depth: int = 3) -> Expr:
         atoms.append(enum_comparisons(enums))
     if ranges:
         atoms.append(range_comparisons(variables))
-    atom = st.one_of(*atoms)
+    atom: st.SearchStrategy[Expr] = st.one_of(*atoms)
     if depth == 0:
         return draw(atom)
     sub = predicates(variables, depth - 1)
@@ -141,7 +142,7 @@ def assigned_values(draw: st.DrawFn, target: Var_, readable: list[Var_]) -> Expr
         same = [
             v for v in readable if isinstance(v.domain, EnumDomain) and v.domain.same_values(domain)
         ]
-        if same and draw(st.booleans()):
+        if bool(same) and draw(st.booleans()):  # bool(): else mypy types the draw as a list
             return Var(draw(st.sampled_from(same)).name)
         return Const(draw(st.sampled_from(domain.names)))
     if draw(st.booleans()):
@@ -190,15 +191,15 @@ def models(draw: st.DrawFn) -> GeneratedModel:
         names = draw(st.lists(st.sampled_from(VARIABLE_NAMES), min_size=1, max_size=4, unique=True))
         own = []
         for name in names:
-            domain, initial = draw(domains_and_initials())
-            kind = draw(st.sampled_from([VarKind.MEASURED, VarKind.GOAL, VarKind.ESTIMATED]))
-            own.append(Var_(f"{resource}.{name}", domain, kind, initial))
+            domain, first = draw(domains_and_initials())
+            var_kind = draw(st.sampled_from([VarKind.MEASURED, VarKind.GOAL, VarKind.ESTIMATED]))
+            own.append(Var_(f"{resource}.{name}", domain, var_kind, first))
         per_resource[resource] = own
         all_vars.extend(own)
     decisions = []
     for name in draw(st.lists(st.sampled_from(DECISION_NAMES), max_size=2, unique=True)):
-        domain, initial = draw(domains_and_initials())
-        decisions.append(Var_(name, domain, VarKind.DECISION, initial))
+        domain, first = draw(domains_and_initials())
+        decisions.append(Var_(name, domain, VarKind.DECISION, first))
     all_vars.extend(decisions)
     initial = {v.name: v.initial for v in all_vars}
 
@@ -210,10 +211,10 @@ def models(draw: st.DrawFn) -> GeneratedModel:
                 VarKind.GOAL: handle.goal,
                 VarKind.ESTIMATED: handle.estimated,
             }[v.kind]
-            domain: object = v.domain if draw(st.booleans()) else str(v.domain)
+            written: DomainLike = v.domain if draw(st.booleans()) else str(v.domain)
             declare(
-                v.name.split(".", 1)[1], domain, v.initial, doc=draw(st.one_of(st.just(""), TEXT))
-            )  # type: ignore[arg-type]
+                v.name.split(".", 1)[1], written, v.initial, doc=draw(st.one_of(st.just(""), TEXT))
+            )
         for index in range(draw(st.integers(0, 4))):
             kind = draw(st.sampled_from(list(WRITES)))
             writable = [v for v in all_vars if v.kind in WRITES[kind]]
@@ -221,8 +222,8 @@ def models(draw: st.DrawFn) -> GeneratedModel:
             if not writable or (kind == "effect" and not measured):
                 continue
             guard = draw(predicates(all_vars, 2))
-            actions = draw(action_lists(writable, all_vars, measured if kind == "effect" else None))
-            body = f"{format_expr(guard)} / {format_actions(actions)}"
+            acts = draw(action_lists(writable, all_vars, measured if kind == "effect" else None))
+            body = f"{format_expr(guard)} / {format_actions(acts)}"
             name = f"t{index}"
             if kind == "effect":
                 timeout = draw(st.one_of(st.none(), st.sampled_from([0.25, 2.0, 90.0])))
@@ -235,15 +236,14 @@ def models(draw: st.DrawFn) -> GeneratedModel:
             )
 
     for v in decisions:
-        builder.decision(
-            v.name,
+        written = (
             v.domain
             if draw(st.booleans())
-            else list(v.domain.values())
+            else list(v.domain.names)
             if isinstance(v.domain, EnumDomain)
-            else str(v.domain),
-            v.initial,
-        )  # type: ignore[arg-type]
+            else str(v.domain)
+        )
+        builder.decision(v.name, written, v.initial)
 
     if draw(st.booleans()):
         writable = [v for v in all_vars if v.kind in WRITES["automatic"]]
@@ -268,16 +268,16 @@ def models(draw: st.DrawFn) -> GeneratedModel:
             pre = format_expr(draw(predicates(decisions, 1)))
             effects = format_actions(draw(action_lists(decisions, decisions)))
             if draw(st.booleans()):
-                actions = (
+                op_actions = (
                     format_actions(draw(action_lists(goals_writable, all_vars)))
-                    if goals_writable and draw(st.booleans())
+                    if bool(goals_writable) and draw(st.booleans())
                     else None
                 )
                 builder.operation(
                     name,
                     pre=pre,
                     goal=format_expr(draw(predicates(resource_vars, 1))),
-                    actions=actions,
+                    actions=op_actions,
                     effects=effects,
                 )
             else:
@@ -305,21 +305,23 @@ def models(draw: st.DrawFn) -> GeneratedModel:
         )
     if operations:
         op = draw(st.sampled_from(operations))
-        state = draw(st.sampled_from(["idle", "executing", "error", "held"]))
-        builder.operation_invariant("ops", f"!(op.{op} == {state})")
+        op_state = draw(st.sampled_from(["idle", "executing", "error", "held"]))
+        builder.operation_invariant("ops", f"!(op.{op} == {op_state})")
     for index in range(draw(st.integers(0, 2))):
-        kind = draw(st.sampled_from(["ctl", "ltl", "invar"]))
-        if kind == "invar":
+        logic = draw(st.sampled_from(["ctl", "ltl", "invar"]))
+        if logic == "invar":
             builder.verify(
                 f"prop{index}",
                 invar=format_expr(draw(predicates(all_vars, 2))),
                 from_any=draw(st.booleans()),
             )
         else:
-            always = "AG" if kind == "ctl" else "G"
-            builder.verify(
-                f"prop{index}", **{kind: f"{always} {format_expr(draw(predicates(all_vars, 1)))}"}
-            )  # type: ignore[arg-type]
+            always = "AG" if logic == "ctl" else "G"
+            formula = f"{always} {format_expr(draw(predicates(all_vars, 1)))}"
+            if logic == "ctl":
+                builder.verify(f"prop{index}", ctl=formula)
+            else:
+                builder.verify(f"prop{index}", ltl=formula)
     for _ in range(draw(st.integers(0, 2))):
         builder.fairness(format_expr(draw(predicates(all_vars, 1))))
     return GeneratedModel(builder.build(), all_vars)

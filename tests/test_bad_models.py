@@ -1057,6 +1057,26 @@ def test_count_defaults_must_be_positive_whole_numbers(tmp_path: Path) -> None:
     )
 
 
+def test_a_mapping_as_a_key_is_located_not_a_crash(tmp_path: Path) -> None:
+    errors = load_errors(
+        tmp_path,
+        """\
+        model: m
+        resources:
+          arm:
+            ? {a: 1}
+            : b
+        """,
+    )
+    check(
+        only(errors),
+        path="resources.arm",
+        line=4,
+        column=7,
+        contains=("a key must be a name, not a mapping or a list",),
+    )
+
+
 def test_yaml_merge_key_does_not_crash(tmp_path: Path) -> None:
     # Decided by the loader: either merge keys work or they are reported; never a KeyError.
     path = write(
@@ -1364,6 +1384,139 @@ def test_reset_naming_a_non_decision(tmp_path: Path) -> None:
         column=52,
         width=9,
         message="'robot.ref' is not a decision variable: reset lists decision variables",
+    )
+
+
+# operator resources and controller_lost -----------------------------------------------------
+
+AGV = """\
+    model: m
+    resources:
+      agv:
+        goal: {drive: bool = false, speed: "0..3 = 0", dir: "{fwd, back} = fwd"}
+        measured: {moving: bool = false}
+        estimated: {seen: bool = false}
+      robot:
+        goal: {ref: bool = false}
+"""
+"""Two resources; tests append `agv`'s `controller_lost:` or `operator:` on line 7."""
+
+
+def agv_errors(tmp_path: Path, line: str) -> list[ModelError]:
+    text = AGV.replace("      robot:", "        " + line + "\n      robot:")
+    return load_errors(tmp_path, text)
+
+
+def test_operator_that_is_not_a_boolean(tmp_path: Path) -> None:
+    check(
+        only(agv_errors(tmp_path, "operator: yes")),
+        path="resources.agv.operator",
+        line=7,
+        column=15,
+        width=3,
+        message="expected true or false, found 'yes'",
+    )
+
+
+def test_controller_lost_naming_an_unknown_variable(tmp_path: Path) -> None:
+    check(
+        only(agv_errors(tmp_path, "controller_lost: {drve: false}")),
+        path="resources.agv.controller_lost.drve",
+        line=7,
+        column=23,
+        width=4,
+        message="unknown variable 'drve': controller_lost lists goal variables of agv"
+        " (drive, speed, dir); did you mean 'drive'?",
+    )
+
+
+def test_controller_lost_naming_a_measured_or_estimated_variable(tmp_path: Path) -> None:
+    errors = agv_errors(tmp_path, "controller_lost: {moving: false, seen: false}")
+    assert len(errors) == 2
+    check(
+        errors[0],
+        path="resources.agv.controller_lost.moving",
+        line=7,
+        column=23,
+        width=6,
+        message="agv.moving is a measured variable: controller_lost lists goal variables of agv"
+        " (drive, speed, dir), the commands the device falls back to",
+    )
+    check(
+        errors[1],
+        path="resources.agv.controller_lost.seen",
+        line=7,
+        column=38,
+        contains=("agv.seen is an estimated variable",),
+    )
+
+
+def test_controller_lost_naming_another_resources_variable(tmp_path: Path) -> None:
+    check(
+        only(agv_errors(tmp_path, "controller_lost: {robot.ref: false}")),
+        path="resources.agv.controller_lost.robot.ref",
+        line=7,
+        column=23,
+        width=9,
+        contains=("robot.ref belongs to the resource robot", "write robot's under robot"),
+    )
+
+
+def test_controller_lost_values_outside_the_domain(tmp_path: Path) -> None:
+    errors = agv_errors(tmp_path, "controller_lost: {drive: 1, speed: 4, dir: left}")
+    assert len(errors) == 3
+    check(
+        errors[0],
+        path="resources.agv.controller_lost.drive",
+        line=7,
+        column=30,
+        width=1,
+        message="value '1' is not in the domain bool of agv.drive",
+    )
+    check(
+        errors[1],
+        path="resources.agv.controller_lost.speed",
+        line=7,
+        column=40,
+        message="value '4' is not in the domain 0..3 of agv.speed",
+    )
+    check(
+        errors[2],
+        path="resources.agv.controller_lost.dir",
+        line=7,
+        column=48,
+        width=4,
+        message="value 'left' is not in the domain {fwd, back} of agv.dir",
+    )
+
+
+def test_controller_lost_value_that_is_not_a_scalar(tmp_path: Path) -> None:
+    check(
+        only(agv_errors(tmp_path, "controller_lost: {drive: [false]}")),
+        path="resources.agv.controller_lost.drive",
+        line=7,
+        column=30,
+        contains=("expected a value of the variable's domain", "found a list"),
+    )
+
+
+def test_controller_lost_that_is_not_a_mapping(tmp_path: Path) -> None:
+    check(
+        only(agv_errors(tmp_path, "controller_lost: [drive]")),
+        path="resources.agv.controller_lost",
+        line=7,
+        column=22,
+        contains=("expected goal variables and values (a mapping",),
+    )
+
+
+def test_controller_lost_written_twice_by_short_and_full_name(tmp_path: Path) -> None:
+    check(
+        only(agv_errors(tmp_path, "controller_lost: {drive: false, agv.drive: false}")),
+        path="resources.agv.controller_lost.agv.drive",
+        line=7,
+        column=37,
+        message="agv.drive is written twice in controller_lost",
     )
 
 

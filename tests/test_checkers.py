@@ -10,11 +10,11 @@ from planning_models import planning_cases
 
 from seqplan import Model, ModelBuilder, load_model
 from seqplan.backends.explicit import ExplicitChecker
-from seqplan.backends.protocol import Verdict
 from seqplan.backends.sat.invariants import SatChecker
 from seqplan.expr import Not
 from seqplan.model import TransitionKind
 from seqplan.planning import PlanningProblem
+from seqplan.protocols import Verdict
 from seqplan.query import resolve_predicate
 from seqplan.system import System, compile_expr
 

@@ -13,8 +13,8 @@ from test_cli import ROOT, run
 
 from seqplan import load_model
 from seqplan.backends.nusmv.executable import ExecutableChecker, find_executable
-from seqplan.backends.nusmv.process import BackendError
 from seqplan.planning import Plan, PlanStep
+from seqplan.protocols import BackendError
 from seqplan.system import System
 
 

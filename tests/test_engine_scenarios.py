@@ -6,10 +6,11 @@ was violated in any state the controller passed through (`Scenario.violations`).
 
 from __future__ import annotations
 
+from scenarios import model_from, run_scenario
+
 from seqplan.adhoc import with_goal_intention
 from seqplan.runtime import events as ev
 from seqplan.runtime.engine import Engine
-from scenarios import model_from, run_scenario
 
 CONVEYOR = "examples/conveyor.yaml"
 
@@ -43,7 +44,9 @@ def test_cancel_mid_way_stops_the_belt_so_the_product_does_not_arrive() -> None:
     run = run_scenario(model, intents=[name], actions=[(0.7, cancel)])
     assert run.intention_states(name)[-1] == "cancelled"
     assert run.summary.ok  # cancelled on request
-    quiet = [e for e in run.of(ev.PlanFound) if isinstance(e, ev.PlanFound) and e.subject == "quiet"]
+    quiet = [
+        e for e in run.of(ev.PlanFound) if isinstance(e, ev.PlanFound) and e.subject == "quiet"
+    ]
     assert [p.steps for p in quiet] == [("conveyor.stop",)]
     assert run.final["conveyor.motor"] is False
     assert run.final["conveyor.s2"] is False and run.final["product"] == "s1"
@@ -70,8 +73,11 @@ faults:
     assert ("executing", "error") in changes
     assert changes[-1][0] == "error" and changes[-1][1] == "idle"
     assert run.intention_states(name) == ["waiting", "executing", "error", "done"]
-    done_at = [e.at for e in run.of(ev.IntentionChanged)
-               if isinstance(e, ev.IntentionChanged) and e.after == "done"]
+    done_at = [
+        e.at
+        for e in run.of(ev.IntentionChanged)
+        if isinstance(e, ev.IntentionChanged) and e.after == "done"
+    ]
     assert done_at and done_at[0] >= 14.0
     assert run.final["product"] == "s2"
     assert run.final["conveyor.motor"] is True  # an error does not stop the belt by itself
@@ -112,7 +118,8 @@ intentions:
 def test_two_intentions_one_cancelled_mid_way_the_other_completes() -> None:
     faults = "delays: {effects: {b.depart: 2s, b.arrive: 5s}}"
     run = run_scenario(
-        model_from(TWO_BELTS), faults=faults,
+        model_from(TWO_BELTS),
+        faults=faults,
         actions=[(3.0, lambda engine: engine.cancel_intention("deliver_b"))],
     )
     assert run.intention_states("deliver_a")[-1] == "done"
@@ -122,8 +129,11 @@ def test_two_intentions_one_cancelled_mid_way_the_other_completes() -> None:
     observed = {e.effect for e in run.of(ev.EffectObserved) if isinstance(e, ev.EffectObserved)}
     assert "b.arrive" not in observed and "b.depart" in observed
     # both operations ran at once: move_b started before move_a completed
-    starts = {e.operation: e.at for e in run.of(ev.OperationChanged)
-              if isinstance(e, ev.OperationChanged) and e.after == "executing"}
+    starts = {
+        e.operation: e.at
+        for e in run.of(ev.OperationChanged)
+        if isinstance(e, ev.OperationChanged) and e.after == "executing"
+    }
     assert starts["move_a"] == starts["move_b"] == 0.0
     assert not run.violations
 
@@ -167,8 +177,9 @@ def test_the_operator_does_work_out_of_sequence_and_the_controller_keeps_in_step
     assert run.final["part"] == "checked"
     fit = run.operation_changes("fit_part")
     assert fit in ([("executing", "idle")], [("idle", "executing"), ("executing", "idle")])
-    instructions = [e.transition for e in run.of(ev.TransitionTaken)
-                    if isinstance(e, ev.TransitionTaken)]
+    instructions = [
+        e.transition for e in run.of(ev.TransitionTaken) if isinstance(e, ev.TransitionTaken)
+    ]
     assert "operator.ask_fit" not in instructions
     assert not run.violations
 
@@ -201,12 +212,16 @@ def test_effects_in_another_order_than_planned_are_no_failure() -> None:
     run = run_scenario(
         model_from(OUT_OF_ORDER), faults="delays: {effects: {press.first: 2s, press.second: 1s}}"
     )
-    plans = [e for e in run.of(ev.PlanFound) if isinstance(e, ev.PlanFound)
-             and e.role == "transitions"]
+    plans = [
+        e for e in run.of(ev.PlanFound) if isinstance(e, ev.PlanFound) and e.role == "transitions"
+    ]
     assert len(plans) == 1
     assert plans[0].steps.index("press.first") < plans[0].steps.index("press.second")
-    observed = [(e.effect, e.in_order) for e in run.of(ev.EffectObserved)
-                if isinstance(e, ev.EffectObserved)]
+    observed = [
+        (e.effect, e.in_order)
+        for e in run.of(ev.EffectObserved)
+        if isinstance(e, ev.EffectObserved)
+    ]
     assert observed == [("press.second", False), ("press.first", True)]
     assert [e.transition for e in run.of(ev.Unexpected) if isinstance(e, ev.Unexpected)] == [
         "press.second"

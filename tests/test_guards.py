@@ -7,6 +7,7 @@ import itertools
 import json
 import subprocess
 import sys
+from collections.abc import Mapping
 from pathlib import Path
 
 import pytest
@@ -85,7 +86,10 @@ def brute_force_forbidden(model: Model) -> set[tuple[Value, ...]]:
     """The fixed point of SEMANTICS §6 over explicit states."""
     system = System(model, spontaneous=True)
     names = system.variables
-    key = lambda s: tuple(s[n] for n in names)  # noqa: E731
+
+    def key(s: Mapping[str, Value]) -> tuple[Value, ...]:
+        return tuple(s[n] for n in names)
+
     states = all_states(model)
     bad = {key(s) for s in states if system.violated_specs(s)}
     world = [
@@ -115,7 +119,10 @@ def test_extended_guards_allow_exactly_the_safe_controlled_moves(
     model, _ = case
     bad = brute_force_forbidden(model)
     names = list(model.variables)
-    key = lambda s: tuple(s[n] for n in names)  # noqa: E731
+
+    def key(s: Mapping[str, Value]) -> tuple[Value, ...]:
+        return tuple(s[n] for n in names)
+
     if key(model.initial_state()) in bad:
         with pytest.raises(ModelErrors):
             extract_guards(model)
@@ -192,10 +199,10 @@ def test_guarded_plans_and_runs_never_enter_a_forbidden_state() -> None:
         if t.kind is TransitionKind.EFFECT:
             measured = {n for n, v in safe.variables.items() if v.kind is VarKind.MEASURED}
             update = {n: step.state[n] for n in t.transition.writes & measured}
-        result = tick(system, runner, update, now)
-        runner, now = result.runner, now + 0.1
+        ticked = tick(system, runner, update, now)
+        runner, now = ticked.runner, now + 0.1
         assert not forbidden(runner.state), step.transition
-        assert result.violations == ()
+        assert ticked.violations == ()
     assert runner.state["product"] == "bin"
 
 
@@ -249,6 +256,7 @@ def test_adding_a_specification_extracts_new_guards() -> None:
 def test_from_a_forbidden_state_a_plan_leads_out_one_step_at_a_time() -> None:
     safe = guarded(worked_example())
     start = {**safe.initial_state(), "conveyor.motor": True, "robot.ref": "conveyor"}
+    assert safe.forbidden is not None
     assert holds(safe.forbidden, start)  # the robot is headed for the running belt
     goal = resolve_predicate(safe, "!conveyor.motor")
     for mode in (Mode.FAST, Mode.OPTIMAL):

@@ -7,7 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from seqplan import Defaults, ModelBuilder, ModelErrors, load_model, load_model_text
+from seqplan import Defaults, Model, ModelBuilder, ModelErrors, load_model, load_model_text
+from seqplan.api import DomainLike
 from seqplan.domains import BoolDomain, EnumDomain, RangeDomain
 from seqplan.expr import TRUE, Action, Binary, Const, Not, Var
 from seqplan.model import (
@@ -23,11 +24,11 @@ ROOT = HERE.parent
 
 
 @pytest.fixture(scope="module")
-def sink():  # type: ignore[no-untyped-def]
+def sink() -> Model:
     return load_model(HERE / "models" / "kitchen_sink.yaml")
 
 
-def test_variables_kinds_domains_and_initials(sink) -> None:  # type: ignore[no-untyped-def]
+def test_variables_kinds_domains_and_initials(sink: Model) -> None:
     v = sink.variables
     assert v["press.down"].kind is VarKind.MEASURED and v["press.down"].domain == BoolDomain()
     assert v["press.pressure"].domain == RangeDomain(0, 5) and v["press.pressure"].initial == 0
@@ -43,7 +44,7 @@ def test_variables_kinds_domains_and_initials(sink) -> None:  # type: ignore[no-
     assert sink.state_space_size() == 2 * 6 * 2 * 3 * 4 * 3 * 2 * 5
 
 
-def test_transitions_resolve_bare_names_and_enum_literals(sink) -> None:  # type: ignore[no-untyped-def]
+def test_transitions_resolve_bare_names_and_enum_literals(sink: Model) -> None:
     go = sink.transition("press.go")
     assert go.kind is TransitionKind.CONTROLLED and go.doc == "start a stroke"
     assert go.guard == Binary(
@@ -58,14 +59,14 @@ def test_transitions_resolve_bare_names_and_enum_literals(sink) -> None:  # type
     assert sink.transition("press.clear").kind is TransitionKind.MAINTENANCE
 
 
-def test_effect_timeouts_explicit_none_and_default(sink) -> None:  # type: ignore[no-untyped-def]
+def test_effect_timeouts_explicit_none_and_default(sink: Model) -> None:
     assert sink.transition("press.descend").timeout == 0.25
     assert sink.transition("press.ascend").timeout is None
     assert sink.transition("press.drift").timeout == 90.0  # the model's default, 1.5min
     assert sink.transition("press.go").timeout is None  # only effects are timed
 
 
-def test_model_level_transitions_and_specs(sink) -> None:  # type: ignore[no-untyped-def]
+def test_model_level_transitions_and_specs(sink: Model) -> None:
     assert [t.name for t in sink.transitions] == ["mark", "reset_count"]  # controlled first
     assert sink.transition("reset_count").guard == Binary(
         "&&", Binary("==", Var("press.count"), Const(3)), Var("done")
@@ -78,7 +79,7 @@ def test_model_level_transitions_and_specs(sink) -> None:  # type: ignore[no-unt
     assert sink.all_specs[1].doc == "at most three strokes"
 
 
-def test_operations_variants_and_their_automatic_transitions(sink) -> None:  # type: ignore[no-untyped-def]
+def test_operations_variants_and_their_automatic_transitions(sink: Model) -> None:
     stamp = sink.operation("stamp")
     assert not stamp.has_variants
     assert stamp.variants[0].actions == (Action("press.cmd", Const("lift")),)
@@ -93,16 +94,20 @@ def test_operations_variants_and_their_automatic_transitions(sink) -> None:  # t
     assert right.actions == (Action("press.cmd", Const("idle")), Action("part", Const("out")))
 
 
-def test_intentions_operation_specs_properties_fairness_defaults(sink) -> None:  # type: ignore[no-untyped-def]
+def test_intentions_operation_specs_properties_fairness_defaults(sink: Model) -> None:
     produce, idle = sink.intentions
     assert produce.start and produce.reset == ("part", "done")
     assert produce.pre == Binary(">=", Var("batch"), Const(-1))
     assert not idle.start and idle.pre is None and idle.goal == Not(Var("done"))
     order, one, quiet = sink.operation_specs
+    assert isinstance(quiet, OperationInvariant) and isinstance(quiet.predicate, Binary)
+    assert isinstance(quiet.predicate.left, Binary)
     assert quiet.predicate.left.left == Var("intention.idle_cell")
     assert sink.properties[0].doc == "never lift under pressure"
     assert isinstance(order, Precedence) and order.order == ("stamp", "unload")
     assert isinstance(one, OperationInvariant)
+    assert isinstance(one.predicate, Not) and isinstance(one.predicate.operand, Binary)
+    assert isinstance(one.predicate.operand.left, Binary)
     assert one.predicate.operand.left.left == Var("op.stamp")
     kinds = [(p.name, p.kind, p.from_any) for p in sink.properties]
     assert kinds == [
@@ -187,7 +192,7 @@ def kitchen_sink_in_python() -> ModelBuilder:
     return b
 
 
-def test_python_api_builds_the_same_model_as_the_yaml(sink) -> None:  # type: ignore[no-untyped-def]
+def test_python_api_builds_the_same_model_as_the_yaml(sink: Model) -> None:
     assert kitchen_sink_in_python().build() == sink
 
 
@@ -208,10 +213,10 @@ def test_python_api_errors_point_at_the_calling_line() -> None:
 
 
 def test_the_python_api_domain_forms_agree() -> None:
-    forms = [bool, "bool", BoolDomain()]
+    forms: list[DomainLike] = [bool, "bool", BoolDomain()]
     built = [ModelBuilder("m").decision("x", f, True).build() for f in forms]
     assert built[0] == built[1] == built[2]
-    ranges = [range(0, 4), "0..3", RangeDomain(0, 3)]
+    ranges: list[DomainLike] = [range(0, 4), "0..3", RangeDomain(0, 3)]
     built = [ModelBuilder("m").decision("x", f, 2).build() for f in ranges]
     assert built[0] == built[1] == built[2]
 
@@ -271,3 +276,86 @@ def test_one_and_true_are_different_constants() -> None:
     assert Const(1) != Const(True) and Const(0) != Const(False)
     assert Const(True) == Const(True, (0, 4))  # positions take no part in equality
     assert len({Const(1), Const(True), Const(0), Const(False)}) == 4
+
+
+OPERATOR_CELL = """\
+model: cell
+resources:
+  worker:
+    operator: true
+    goal: {task: "{none, bolt} = none"}
+    measured: {done: bool = false}
+    controlled:
+      ask: "task == none && !done / task := bolt"
+    effects:
+      work: "task == bolt && !done / done := true"
+  agv:
+    goal: {drive: bool = false, speed: "0..3 = 0"}
+    measured: {moving: bool = false}
+    controller_lost: {speed: 0, drive: false}
+"""
+
+
+def operator_cell_in_python() -> ModelBuilder:
+    b = ModelBuilder("cell")
+    worker = b.resource("worker", operator=True)
+    worker.goal("task", ["none", "bolt"], "none")
+    worker.measured("done", bool, False)
+    worker.controlled("ask", "task == none && !done / task := bolt")
+    worker.effect("work", "task == bolt && !done / done := true")
+    agv = b.resource("agv", controller_lost={"drive": False, "speed": 0})
+    agv.goal("drive", bool, False)
+    agv.goal("speed", "0..3", 0)
+    agv.measured("moving", bool, False)
+    return b
+
+
+def test_operator_resources_and_controller_lost_values_load() -> None:
+    worker, agv = load_model_text(OPERATOR_CELL, "cell.yaml").resources
+    assert worker.operator and not agv.operator
+    assert worker.controller_lost == ()
+    # full names, in the order the variables are declared, whatever order the file used
+    assert agv.controller_lost == (("agv.drive", False), ("agv.speed", 0))
+
+
+def test_operator_and_controller_lost_from_python_equal_the_yaml() -> None:
+    assert operator_cell_in_python().build() == load_model_text(OPERATOR_CELL, "cell.yaml")
+    plain = operator_cell_in_python()
+    plain.resource("worker", operator=False)
+    assert plain.build() != load_model_text(OPERATOR_CELL, "cell.yaml")
+    stopped = operator_cell_in_python()
+    stopped.resource("agv", controller_lost={"drive": False, "speed": 1})
+    assert stopped.build() != load_model_text(OPERATOR_CELL, "cell.yaml")
+
+
+def test_controller_lost_reads_quoted_values_and_own_full_names() -> None:
+    text = OPERATOR_CELL.replace("{speed: 0, drive: false}", '{agv.speed: "2", drive: "true"}')
+    agv = load_model_text(text, "cell.yaml").resources[1]
+    assert agv.controller_lost == (("agv.drive", True), ("agv.speed", 2))
+
+
+def test_python_api_operator_must_be_a_bool() -> None:
+    b = ModelBuilder("m")
+    line = inspect.currentframe().f_lineno + 1  # type: ignore[union-attr]
+    b.resource("r", operator="yes")  # type: ignore[arg-type]
+    with pytest.raises(ModelErrors) as raised:
+        b.build()
+    (error,) = raised.value.errors
+    assert error.path == "resources.r.operator" and error.location is not None
+    assert error.location.line == line and "True or False" in error.message
+
+
+def test_python_api_controller_lost_errors_point_at_the_call() -> None:
+    b = ModelBuilder("m")
+    line = inspect.currentframe().f_lineno + 1  # type: ignore[union-attr]
+    r = b.resource("r", controller_lost={"run": 3, "seen": True})
+    r.goal("run", bool, False)
+    r.measured("seen", bool, False)
+    with pytest.raises(ModelErrors) as raised:
+        b.build()
+    errors = raised.value.errors
+    paths = ["resources.r.controller_lost.run", "resources.r.controller_lost.seen"]
+    assert [e.path for e in errors] == paths
+    assert all(e.location is not None and e.location.line == line for e in errors)
+    assert "value '3' is not in the domain bool of r.run" in errors[0].message
+    assert "r.seen is a measured variable" in errors[1].message

@@ -16,7 +16,7 @@ from collections.abc import Iterator
 from dataclasses import replace
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, Phase, given, settings
 from long_planning_models import long_planning_cases
 from oracle import shortest_plan
 from planning_models import planning_cases
@@ -33,8 +33,6 @@ from seqplan.system import System
 pytestmark = pytest.mark.skipif(not nusmv_available(), reason="pynusmv is not installed")
 
 BUDGET = 30.0
-LENGTHS: Counter[str] = Counter()
-"""The oracle's plan length per case ("none": no plan within the bound)."""
 RANDOM = settings(
     deadline=None, derandomize=True, database=None, suppress_health_check=list(HealthCheck)
 )
@@ -58,16 +56,12 @@ def _length(result: PlanResult) -> int | None:
     return len(result.plan.steps)
 
 
-def _agree(
-    model: Model, problem: PlanningProblem, process: NusmvProcess, *, count: bool = True
-) -> int | None:
+def _agree(model: Model, problem: PlanningProblem, process: NusmvProcess) -> int | None:
     """NuSMV, SAT (optimal) and BFS agree on the shortest length; the length."""
     problem = replace(problem, mode=Mode.OPTIMAL, budget=BUDGET)
     system = System(model)
     best = shortest_plan(system, problem)
     expected = None if best is None else len(best)
-    if count:
-        LENGTHS["none" if expected is None else str(expected)] += 1
 
     sat = SatPlanner(model).plan(problem)
     nusmv = NusmvPlanner(model, process).plan(problem)
@@ -81,7 +75,11 @@ def _agree(
     return expected
 
 
-@settings(RANDOM, max_examples=200)
+LONG_CASES = settings(RANDOM, max_examples=200)
+SMALL_CASES = settings(RANDOM, max_examples=45)
+
+
+@LONG_CASES
 @given(long_planning_cases())
 def test_nusmv_agrees_with_sat_on_long_plans(
     process: NusmvProcess, case: tuple[Model, PlanningProblem]
@@ -89,7 +87,7 @@ def test_nusmv_agrees_with_sat_on_long_plans(
     _agree(*case, process)
 
 
-@settings(RANDOM, max_examples=45)
+@SMALL_CASES
 @given(planning_cases())
 def test_nusmv_agrees_with_sat_on_small_problems(
     process: NusmvProcess, case: tuple[Model, PlanningProblem]
@@ -137,18 +135,26 @@ def test_an_integer_written_as_zero_or_one_is_no_boolean(
     model = load_model_text(COUNTS.replace("m.b := 1", f"m.b := {written}"))
     goal = Binary("&&", Binary("==", Var("m.a"), Const(2)), Binary("==", Var("m.b"), Const(1)))
     problem = PlanningProblem(model.initial_state(), goal, max_steps=5)
-    assert _agree(model, problem, process, count=False) == (2 if written != "0" else None)
+    assert _agree(model, problem, process) == (2 if written != "0" else None)
 
 
-def test_the_generated_problems_mean_something(process: NusmvProcess) -> None:
-    """Printed with -s: the plan lengths the agreement tests saw."""
-    if not LENGTHS:  # run alone: the agreement tests count the lengths
-        test_nusmv_agrees_with_sat_on_long_plans(process)
-        test_nusmv_agrees_with_sat_on_small_problems(process)
-    total = sum(LENGTHS.values())
-    lengths = sorted(LENGTHS.items(), key=lambda item: int(item[0]) if item[0] != "none" else 99)
-    print(f"\noracle plan lengths over {total} cases:", dict(lengths))
-    long_plans = sum(n for length, n in LENGTHS.items() if length != "none" and int(length) >= 5)
+def test_the_generated_problems_mean_something() -> None:
+    """Printed with -s: the oracle's plan lengths on as many cases as the agreement tests
+    draw, from the same strategies with the same settings; measured here, by the oracle
+    alone, so the test depends on no other test and no order."""
+    lengths: Counter[str] = Counter()
+
+    def measure(case: tuple[Model, PlanningProblem]) -> None:
+        model, problem = case
+        best = shortest_plan(System(model), replace(problem, mode=Mode.OPTIMAL))
+        lengths["none" if best is None else str(len(best))] += 1
+
+    for cases, strategy in ((LONG_CASES, long_planning_cases()), (SMALL_CASES, planning_cases())):
+        settings(cases, phases=[Phase.generate])(given(strategy)(measure))()
+    total = sum(lengths.values())
+    ordered = sorted(lengths.items(), key=lambda item: int(item[0]) if item[0] != "none" else 99)
+    print(f"\noracle plan lengths over {total} cases:", dict(ordered))
+    long_plans = sum(n for length, n in lengths.items() if length != "none" and int(length) >= 5)
     assert total >= 200
     assert long_plans >= total * 0.30
-    assert LENGTHS["none"] >= total * 0.10
+    assert lengths["none"] >= total * 0.10

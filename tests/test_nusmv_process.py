@@ -10,8 +10,10 @@ import subprocess
 import sys
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -21,10 +23,10 @@ from seqplan.backends.nusmv.checker import NusmvChecker
 from seqplan.backends.nusmv.executable import ExecutablePlanner
 from seqplan.backends.nusmv.messages import explain_error
 from seqplan.backends.nusmv.planner import NusmvPlanner
-from seqplan.backends.nusmv.process import BackendError, Cancelled, NusmvProcess, NusmvUserError
-from seqplan.backends.protocol import Verdict
+from seqplan.backends.nusmv.process import NusmvProcess, NusmvUserError
 from seqplan.backends.smv.generate import check_model, plan_model
 from seqplan.planning import Mode, PlanningProblem, PlanResult, PlanStatus
+from seqplan.protocols import BackendError, Cancelled, CancelToken, Verdict
 from seqplan.query import resolve_predicate
 
 ROOT = Path(__file__).parent.parent
@@ -132,6 +134,87 @@ def test_cancel_from_another_thread_stops_a_running_search() -> None:
         process.stop()
 
 
+class WatchedProcess(NusmvProcess):
+    """A worker that says when a BMC search is under way (two lengths refuted)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.working = threading.Event()
+
+    def request(
+        self, op: str, *args: Any, progress: Callable[[Any], None] | None = None, **options: Any
+    ) -> Any:
+        def report(k: int) -> None:
+            if k >= 2:
+                self.working.set()
+            if progress is not None:
+                progress(k)
+
+        return super().request(op, *args, progress=report, **options)
+
+
+def test_a_planners_token_kills_the_worker_and_the_next_call_starts_a_new_one() -> None:
+    model = conveyor_robot()
+    process = WatchedProcess()
+    planner = NusmvPlanner(model, process)
+    token = CancelToken()
+    outcome: list[PlanResult] = []
+    thread = threading.Thread(
+        target=lambda: outcome.append(planner.plan(long_problem(model, 60), token))
+    )
+    thread.start()
+    try:
+        assert process.working.wait(timeout=30), "the worker never reported progress"
+        token.cancel()
+        thread.join(timeout=10)
+        assert not thread.is_alive()
+        (result,) = outcome
+        assert result.status is PlanStatus.UNKNOWN
+        assert result.reason.startswith("cancelled (no plan of up to ")
+        goal = resolve_predicate(model, "conveyor.motor")
+        again = planner.plan(PlanningProblem(model.initial_state(), goal), CancelToken())
+        assert again.status is PlanStatus.FOUND
+        assert process.starts == 2
+    finally:
+        process.stop()
+
+
+def test_prepare_starts_the_worker_and_close_stops_it() -> None:
+    model = conveyor_robot()
+    planner = NusmvPlanner(model)
+    try:
+        planner.prepare()
+        assert planner.process.starts == 1
+        goal = resolve_predicate(model, "conveyor.motor")
+        assert planner.plan(PlanningProblem(model.initial_state(), goal)).status is PlanStatus.FOUND
+        assert planner.process.starts == 1  # the first problem found the worker running
+    finally:
+        planner.close()
+    assert planner.process._process is None
+
+
+def test_closing_a_planner_leaves_a_shared_worker_running() -> None:
+    model = conveyor_robot()
+    process = NusmvProcess()
+    try:
+        planner = NusmvPlanner(model, process)
+        planner.prepare()
+        planner.close()
+        assert process._process is not None and process._process.poll() is None
+    finally:
+        process.stop()
+
+
+def test_a_token_cancelled_before_the_call_starts_no_worker() -> None:
+    model = conveyor_robot()
+    planner = NusmvPlanner(model)
+    token = CancelToken()
+    token.cancel()
+    result = planner.plan(long_problem(model, 60), token)
+    assert result.status is PlanStatus.UNKNOWN and result.reason == "cancelled"
+    assert planner.process.starts == 0
+
+
 def test_a_worker_that_dies_mid_request_is_a_backend_error_not_a_hang() -> None:
     model = conveyor_robot()
     process = NusmvProcess()
@@ -214,11 +297,14 @@ def test_the_worker_dies_with_a_caller_that_is_killed() -> None:
 def test_cancel_kills_a_running_executable() -> None:
     model = conveyor_robot()
     planner = ExecutablePlanner(model)
+    token = CancelToken()
     outcome: list[PlanResult] = []
-    thread = threading.Thread(target=lambda: outcome.append(planner.plan(long_problem(model, 60))))
+    thread = threading.Thread(
+        target=lambda: outcome.append(planner.plan(long_problem(model, 60), token))
+    )
     thread.start()
     assert planner.executable.busy.wait(timeout=30), "the executable never started"
-    planner.cancel()
+    token.cancel()
     thread.join(timeout=10)
     assert not thread.is_alive()
     (result,) = outcome

@@ -24,12 +24,13 @@ The last tests are the minimal reproductions of what the random ones found.
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Iterator, Sequence
 from dataclasses import replace
 from itertools import pairwise
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
 from long_planning_models import long_planning_cases
 from planning_models import planning_cases
@@ -39,12 +40,12 @@ from seqplan import Model, load_model_text
 from seqplan.backends.nusmv.checker import NusmvChecker
 from seqplan.backends.nusmv.executable import ExecutableChecker, NusmvExecutable, find_executable
 from seqplan.backends.nusmv.process import NusmvProcess, nusmv_available
-from seqplan.backends.protocol import CheckResult, Verdict
 from seqplan.backends.smv.generate import NO_TRANSITION
 from seqplan.domains import Value
 from seqplan.expr import Binary, Not, format_expr
 from seqplan.model import Property, PropertyKind, TransitionKind
 from seqplan.planning import Plan
+from seqplan.protocols import CheckResult, Verdict
 from seqplan.system import System, compile_expr
 from seqplan.temporal import FBinary, FNot, Formula, Unary, Until, format_formula
 
@@ -200,16 +201,22 @@ def check_ltl_counterexample(model: Model, k: Kripke, prop: Property, result: Ch
 
 # CTL and LTL by BDDs -------------------------------------------------------------------------
 
-SEEN: dict[str, int] = {"ctl": 0, "ltl": 0, "held": 0, "traces": 0, "lassos": 0, "witnesses": 0}
+VERDICT_CASES = {
+    ("ctl", False): settings(RANDOM, max_examples=40),
+    ("ctl", True): settings(RANDOM, max_examples=12),
+    ("ltl", False): settings(RANDOM, max_examples=40),
+    ("ltl", True): settings(RANDOM, max_examples=12),
+}
+"""(logic, long models): how many cases each verdict test draws."""
 
 
-@settings(RANDOM, max_examples=40)
+@VERDICT_CASES["ctl", False]
 @given(temporal_cases("ctl"))
 def test_ctl_verdicts_agree_with_the_oracle(process: NusmvProcess, case: Case) -> None:
     ctl_agrees(process, case)
 
 
-@settings(RANDOM, max_examples=12)
+@VERDICT_CASES["ctl", True]
 @given(temporal_cases("ctl", long=True))
 def test_ctl_verdicts_agree_on_long_models(process: NusmvProcess, case: Case) -> None:
     ctl_agrees(process, case)
@@ -225,29 +232,24 @@ def ctl_agrees(process: NusmvProcess, case: Case) -> None:
         where = fair_ctl.states(prop.formula)
         expected = k.starts & fair_ctl.fair <= where
         result = checker.check(prop, budget=BUDGET, together=props)
-        SEEN["ctl"] += 1
-        SEEN["held"] += expected
         assert result.verdict is (Verdict.HOLDS if expected else Verdict.VIOLATED), describe(
             model, prop
         )
         if result.trace is None:
             assert expected, "a violated property without a counterexample"
             continue
-        SEEN["traces"] += 1
-        SEEN["witnesses"] += result.witness
-        SEEN["lassos"] += result.loop_start is not None
         first = check_path(model, k, result.trace, result.loop_start)[0]
         assert first in fair_ctl.fair
         assert (first in where) is result.witness, "the trace starts where the verdict is not"
 
 
-@settings(RANDOM, max_examples=40)
+@VERDICT_CASES["ltl", False]
 @given(temporal_cases("ltl"))
 def test_ltl_verdicts_agree_with_the_oracle(process: NusmvProcess, case: Case) -> None:
     ltl_agrees(process, case)
 
 
-@settings(RANDOM, max_examples=12)
+@VERDICT_CASES["ltl", True]
 @given(temporal_cases("ltl", long=True))
 def test_ltl_verdicts_agree_on_long_models(process: NusmvProcess, case: Case) -> None:
     ltl_agrees(process, case)
@@ -261,8 +263,6 @@ def ltl_agrees(process: NusmvProcess, case: Case) -> None:
         assert prop.formula is not None
         expected = ltl_holds(model, prop.formula, from_any=prop.from_any)
         result = checker.check(prop, budget=BUDGET, together=props)
-        SEEN["ltl"] += 1
-        SEEN["held"] += expected
         assert result.verdict is (Verdict.HOLDS if expected else Verdict.VIOLATED), describe(
             model, prop
         )
@@ -270,8 +270,6 @@ def ltl_agrees(process: NusmvProcess, case: Case) -> None:
             assert result.trace is None
             continue
         assert result.trace is not None and result.loop_start is not None
-        SEEN["traces"] += 1
-        SEEN["lassos"] += 1
         check_ltl_counterexample(model, k, prop, result)
 
 
@@ -351,13 +349,48 @@ def test_the_executable_gives_the_same_verdicts(process: NusmvProcess, case: Cas
 
 
 def test_the_cases_mean_something() -> None:
-    """Printed with -s: how many properties held, how many traces were checked."""
-    if not SEEN["ctl"]:
-        pytest.skip("run with the verdict tests")
-    print("\nproperties checked:", SEEN)
-    total = SEEN["ctl"] + SEEN["ltl"]
-    assert total * 0.2 <= SEEN["held"] <= total * 0.8
-    assert SEEN["traces"] >= total * 0.2 and SEEN["lassos"] >= 10 and SEEN["witnesses"] >= 2
+    """Printed with -s: on as many cases as the verdict tests draw, from the same strategies
+    with the same settings, how many properties hold and how many traces the verdict tests
+    get to check: a counterexample for every violated property (a lasso for LTL), a witness
+    for a holding existential CTL one. Measured here, by the oracle alone, so the test
+    depends on no other test and no order."""
+    seen: Counter[str] = Counter()
+
+    def measure(case: Case) -> None:
+        model, props = case
+        k = kripke(model, from_any=props[0].from_any)
+        fair_ctl = FairCtl(k, model.fairness)
+        for prop in props:
+            assert prop.formula is not None
+            if prop.kind is PropertyKind.CTL:
+                held = k.starts & fair_ctl.fair <= fair_ctl.states(prop.formula)
+                witness = held and _has_witness(prop.formula)
+            else:
+                held = ltl_holds(model, prop.formula, from_any=prop.from_any)
+                witness = False
+            seen[prop.kind.value] += 1
+            seen["held"] += held
+            seen["traces"] += not held or witness
+            seen["witnesses"] += witness
+            seen["lassos"] += prop.kind is PropertyKind.LTL and not held
+
+    for (logic, long), cases in VERDICT_CASES.items():
+        settings(cases, phases=[Phase.generate])(given(temporal_cases(logic, long=long))(measure))()
+    print("\nproperties checked:", dict(seen))
+    total = seen["ctl"] + seen["ltl"]
+    assert total >= 150
+    assert total * 0.2 <= seen["held"] <= total * 0.8
+    assert seen["traces"] >= total * 0.2 and seen["lassos"] >= 10 and seen["witnesses"] >= 2
+
+
+def _has_witness(formula: Formula) -> bool:
+    """Whether NuSMV shows a trace when the CTL formula holds: its top operator, under any
+    double negation, is existential."""
+    while isinstance(formula, FNot) and isinstance(formula.operand, FNot):
+        formula = formula.operand.operand
+    if isinstance(formula, Unary):
+        return formula.op.startswith("E")
+    return isinstance(formula, Until) and formula.quantifier == "E"
 
 
 # minimal reproductions of what the random tests found --------------------------------------

@@ -40,7 +40,14 @@ def problem(
 ) -> PlanningProblem:
     """From the model's initial state, changed by `state`."""
     initial = {**system.model.initial_state(), **(state or {})}
-    return PlanningProblem(initial, goal, completions, disabled, frozen, max_steps)
+    return PlanningProblem(
+        initial,
+        goal,
+        completions=completions,
+        disabled=disabled,
+        frozen=frozen,
+        max_steps=max_steps,
+    )
 
 
 # the worked example (SEMANTICS §12) ----------------------------------------------------------

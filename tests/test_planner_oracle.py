@@ -9,21 +9,22 @@ from __future__ import annotations
 from collections import Counter
 from dataclasses import replace
 
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, Phase, given, settings
 from oracle import shortest_plan
 from planning_models import MAX_STEPS, planning_cases
 
 from seqplan import Model
 from seqplan.backends.sat import SatPlanner
 from seqplan.planning import Mode, PlanningProblem, PlanStatus, replay
+from seqplan.system import System
 
 UNBOUNDED = 200
-LENGTHS: Counter[str] = Counter()
-
-
-@settings(
+CASES = settings(
     max_examples=250, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
 )
+
+
+@CASES
 @given(planning_cases())
 def test_sat_planner_agrees_with_breadth_first_search(case: tuple[Model, PlanningProblem]) -> None:
     model, problem = case
@@ -32,7 +33,6 @@ def test_sat_planner_agrees_with_breadth_first_search(case: tuple[Model, Plannin
     bounded = replace(problem, max_steps=MAX_STEPS, budget=30.0)
     # the oracle's shortest plan with no practical bound: None means no plan at all
     best = shortest_plan(system, replace(problem, max_steps=UNBOUNDED))
-    LENGTHS["none" if best is None else str(len(best))] += 1
 
     optimal = planner.plan(replace(bounded, mode=Mode.OPTIMAL))
     if best is None or len(best) > MAX_STEPS:
@@ -56,11 +56,22 @@ def test_sat_planner_agrees_with_breadth_first_search(case: tuple[Model, Plannin
 
 
 def test_the_generated_problems_mean_something() -> None:
-    """Printed with -s: the plan lengths the agreement test saw."""
-    if not LENGTHS:  # run alone: run the agreement test first, it counts the lengths
-        test_sat_planner_agrees_with_breadth_first_search()
-    total = sum(LENGTHS.values())
-    print("oracle plan lengths:", dict(sorted(LENGTHS.items())))
-    long_plans = sum(n for length, n in LENGTHS.items() if length != "none" and int(length) >= 3)
-    assert LENGTHS["none"] >= total * 0.05
+    """Printed with -s: the oracle's plan lengths on as many cases as the agreement test
+    draws, from the same strategy with the same settings; measured here, by the oracle
+    alone, so the test depends on no other test and no order."""
+    lengths: Counter[str] = Counter()
+
+    @settings(CASES, phases=[Phase.generate])
+    @given(planning_cases())
+    def measure(case: tuple[Model, PlanningProblem]) -> None:
+        model, problem = case
+        best = shortest_plan(System(model), replace(problem, max_steps=UNBOUNDED))
+        lengths["none" if best is None else str(len(best))] += 1
+
+    measure()
+    total = sum(lengths.values())
+    print("oracle plan lengths:", dict(sorted(lengths.items())))
+    long_plans = sum(n for length, n in lengths.items() if length != "none" and int(length) >= 3)
+    assert total >= 200
+    assert lengths["none"] >= total * 0.05
     assert long_plans >= total * 0.15

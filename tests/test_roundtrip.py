@@ -136,3 +136,27 @@ def test_wrongly_shaped_documents_never_crash_the_loader(document: dict[str, obj
     stream = io.StringIO()
     YAML(typ="safe", pure=True).dump(document, stream)
     _assert_clean(stream.getvalue())
+
+
+def test_operator_and_controller_lost_survive_a_round_trip() -> None:
+    builder = ModelBuilder("cell")
+    worker = builder.resource("worker", operator=True)
+    worker.goal("task", ["none", "bolt"], "none")
+    worker.measured("done", bool, False)
+    agv = builder.resource("agv", controller_lost={"speed": 0, "mode": "off", "drive": False})
+    agv.goal("drive", bool, True)
+    agv.goal("speed", "0..3", 2)
+    agv.goal("mode", ["on", "off"], "on")
+    model = builder.build()
+    text = dump_model(model)
+    assert "operator: true" in text
+    assert "controller_lost: {drive: false, speed: 0, mode: off}" in text
+    loaded = load_model_text(text, "roundtrip.yaml")
+    assert loaded == model
+    assert loaded.resources[0].operator and not loaded.resources[1].operator
+    assert loaded.resources[1].controller_lost == (
+        ("agv.drive", False),
+        ("agv.speed", 0),
+        ("agv.mode", "off"),
+    )
+    assert dump_model(loaded) == text

@@ -3,33 +3,40 @@
 from __future__ import annotations
 
 import threading
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
 import pytest
 from pigeons import pigeon_goal, pigeon_model
 
-from seqplan import ModelBuilder, load_model
+from seqplan import Model, ModelBuilder, load_model
 from seqplan.backends.sat import SatPlanner
-from seqplan.planning import Mode, PlanningProblem, PlanStatus, replay
+from seqplan.backends.sat.planner import WINDOW
+from seqplan.planning import Mode, PlanningProblem, PlanResult, PlanStatus, replay
+from seqplan.protocols import CancelToken
 from seqplan.query import resolve_predicate
 
 ROOT = Path(__file__).resolve().parent.parent
 MODES = [Mode.FAST, Mode.OPTIMAL]
+Conveyor = tuple[Model, SatPlanner]
 
 
 @pytest.fixture(scope="module")
-def conveyor():  # type: ignore[no-untyped-def]
+def conveyor() -> Conveyor:
     model = load_model(ROOT / "examples" / "conveyor.yaml")
     return model, SatPlanner(model)
 
 
 @pytest.mark.parametrize("mode", MODES)
-def test_conveyor_to_s2_is_start_depart_arrive(conveyor, mode: Mode) -> None:  # type: ignore[no-untyped-def]
+def test_conveyor_to_s2_is_start_depart_arrive(conveyor: Conveyor, mode: Mode) -> None:
     model, planner = conveyor
     goal = resolve_predicate(model, "conveyor.s2")
     result = planner.plan(PlanningProblem(model.initial_state(), goal, mode=mode))
-    assert result.status is PlanStatus.FOUND
+    assert result.status is PlanStatus.FOUND and result.plan is not None
     assert result.plan.transitions == ("conveyor.start", "conveyor.depart", "conveyor.arrive")
     assert result.stats.proven_shortest is (mode is Mode.OPTIMAL)
     # depart waits for start, arrive for depart: a chain
@@ -37,7 +44,7 @@ def test_conveyor_to_s2_is_start_depart_arrive(conveyor, mode: Mode) -> None:  #
 
 
 @pytest.mark.parametrize("mode", MODES)
-def test_cancelling_the_move_stops_the_motor(conveyor, mode: Mode) -> None:  # type: ignore[no-untyped-def]
+def test_cancelling_the_move_stops_the_motor(conveyor: Conveyor, mode: Mode) -> None:
     model, planner = conveyor
     start = {
         **model.initial_state(),
@@ -51,14 +58,15 @@ def test_cancelling_the_move_stops_the_motor(conveyor, mode: Mode) -> None:  # t
     assert result.plan is not None and result.plan.transitions == ("conveyor.stop",)
 
 
-def test_a_stable_goal_needs_no_plan(conveyor) -> None:  # type: ignore[no-untyped-def]
+def test_a_stable_goal_needs_no_plan(conveyor: Conveyor) -> None:
     model, planner = conveyor
     goal = resolve_predicate(model, "conveyor.s1")
     result = planner.plan(PlanningProblem(model.initial_state(), goal))
-    assert result.status is PlanStatus.FOUND and result.plan.steps == ()
+    assert result.status is PlanStatus.FOUND
+    assert result.plan is not None and result.plan.steps == ()
 
 
-def test_a_switched_off_effect_leaves_no_plan(conveyor) -> None:  # type: ignore[no-untyped-def]
+def test_a_switched_off_effect_leaves_no_plan(conveyor: Conveyor) -> None:
     model, planner = conveyor
     goal = resolve_predicate(model, "conveyor.s2")
     problem = PlanningProblem(model.initial_state(), goal, disabled=frozenset({"conveyor.depart"}))
@@ -69,7 +77,7 @@ def test_a_switched_off_effect_leaves_no_plan(conveyor) -> None:  # type: ignore
         assert result.reason == f"no plan within 12 {unit}"
 
 
-def test_the_precheck_answers_without_search(conveyor) -> None:  # type: ignore[no-untyped-def]
+def test_the_precheck_answers_without_search(conveyor: Conveyor) -> None:
     model, planner = conveyor
     goal = resolve_predicate(model, "conveyor.s2")
     problem = PlanningProblem(model.initial_state(), goal, disabled=frozenset({"conveyor.arrive"}))
@@ -82,7 +90,9 @@ def test_the_precheck_answers_without_search(conveyor) -> None:  # type: ignore[
     assert frozen.reason == "the goal needs conveyor.s2, but conveyor.s2 may not change"
 
 
-def test_completions_are_latched_and_monotonicity_freezes(conveyor) -> None:  # type: ignore[no-untyped-def]
+def test_completions_are_latched_and_monotonicity_freezes(
+    conveyor: Conveyor,
+) -> None:
     model, planner = conveyor
     problem = PlanningProblem(model.initial_state(), completions=frozenset({"op.move"}))
     result = planner.plan(problem)
@@ -102,7 +112,7 @@ def test_completions_are_latched_and_monotonicity_freezes(conveyor) -> None:  # 
     assert frozen.status is PlanStatus.NO_PLAN
 
 
-def urgent_cell():  # type: ignore[no-untyped-def]
+def urgent_cell() -> Model:
     b = ModelBuilder("urgent")
     r = b.resource("r")
     r.goal("a", bool, False)
@@ -178,29 +188,123 @@ def test_the_budget_gives_an_honest_unknown() -> None:
     assert result.stats.seconds < 2.0
 
 
-def test_a_running_search_can_be_cancelled_from_another_thread() -> None:
+class SolverSpy:
+    """Watches a planner's solver: when a search has started, and how often it was
+    interrupted (by a budget or a cancel)."""
+
+    def __init__(self, solver: Any) -> None:
+        self.searching = threading.Event()
+        self.interrupts = 0
+        solve, interrupt = solver.solve_limited, solver.interrupt
+
+        def watched_solve(*args: Any, **options: Any) -> Any:
+            self.searching.set()
+            return solve(*args, **options)
+
+        def counted_interrupt() -> None:
+            self.interrupts += 1
+            interrupt()
+
+        solver.solve_limited = watched_solve
+        solver.interrupt = counted_interrupt
+
+
+def pigeons_planner(mode: Mode) -> tuple[Model, SatPlanner, SolverSpy]:
+    """A planner on a problem without a plan that takes minutes to refute, and its spy."""
     model = pigeon_model(9)
     planner = SatPlanner(model)
-    goal = resolve_predicate(model, pigeon_goal(9))
-    results = []
-    worker = threading.Thread(
-        target=lambda: results.append(
-            planner.plan(PlanningProblem(model.initial_state(), goal, budget=60.0))
-        )
-    )
+    return model, planner, SolverSpy(planner.unrolling(mode).solver)
+
+
+@contextmanager
+def planning(
+    planner: SatPlanner, problem: PlanningProblem, token: CancelToken
+) -> Iterator[tuple[threading.Thread, list[PlanResult]]]:
+    """`plan` in a thread of its own; a test that fails half-way still cancels and joins it."""
+    results: list[PlanResult] = []
+    worker = threading.Thread(target=lambda: results.append(planner.plan(problem, token)))
     worker.start()
-    while planner._active is None and worker.is_alive():
-        worker.join(0.01)
-    planner.cancel()
-    worker.join(10.0)
-    assert not worker.is_alive()
+    try:
+        yield worker, results
+    finally:
+        token.cancel()
+        worker.join(timeout=30)
+
+
+def hard_problem(model: Model, mode: Mode) -> PlanningProblem:
+    goal = resolve_predicate(model, pigeon_goal(9))
+    return PlanningProblem(model.initial_state(), goal, mode=mode, budget=60.0)
+
+
+def easy_problem(model: Model, mode: Mode) -> PlanningProblem:
+    """One pigeon into a hole: a search finds it at once."""
+    goal = resolve_predicate(model, "cell.p0 != none")
+    return PlanningProblem(model.initial_state(), goal, mode=mode)
+
+
+CANCEL_LATENCY = 2.0
+"""Seconds from a cancel to the answer: glucose4 stops within 0.1 s, a lost interrupt costs
+at most one slice; far below the 60 s budget either way."""
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_a_running_search_can_be_cancelled_from_another_thread(mode: Mode) -> None:
+    model, planner, spy = pigeons_planner(mode)
+    token = CancelToken()
+    with planning(planner, hard_problem(model, mode), token) as (worker, results):
+        assert spy.searching.wait(timeout=30), "the search never started"
+        cancelled = time.monotonic()
+        token.cancel()
+        worker.join(timeout=30)
+        assert not worker.is_alive()
+        assert time.monotonic() - cancelled < CANCEL_LATENCY
+    assert spy.interrupts >= 1  # the token reached the solver
     (result,) = results
     assert result.status is PlanStatus.UNKNOWN and result.reason == "cancelled"
-    # the planner is usable again afterwards
-    small = pigeon_model(2)
-    assert (
-        SatPlanner(small)
-        .plan(PlanningProblem(small.initial_state(), resolve_predicate(small, "cell.p0 != none")))
-        .status
-        is PlanStatus.FOUND
-    )
+    # the same planner, solver and encoding included, is usable again afterwards
+    again = planner.plan(easy_problem(model, mode))
+    assert again.status is PlanStatus.FOUND
+    assert again.plan is not None and len(again.plan.steps) == 1
+
+
+def test_a_token_cancelled_before_the_call_answers_unknown_without_a_search() -> None:
+    model, planner, spy = pigeons_planner(Mode.FAST)
+    token = CancelToken()
+    token.cancel()
+    result = planner.plan(easy_problem(model, Mode.FAST), token)  # a search would find a plan
+    assert result.status is PlanStatus.UNKNOWN and result.reason == "cancelled"
+    assert not spy.searching.is_set()
+    assert planner.unrolling(Mode.FAST).states == 0  # not even a layer was built
+
+
+def test_a_late_cancel_does_not_reach_the_next_call() -> None:
+    model, planner, spy = pigeons_planner(Mode.FAST)
+    first = CancelToken()
+    assert planner.plan(easy_problem(model, Mode.FAST), first).status is PlanStatus.FOUND
+    second = CancelToken()
+    spy.searching.clear()
+    with planning(planner, hard_problem(model, Mode.FAST), second) as (worker, results):
+        assert spy.searching.wait(timeout=30), "the second search never started"
+        first.cancel()  # its callbacks, if any were left, run here and now
+        assert spy.interrupts == 0
+        assert worker.is_alive()
+        second.cancel()
+        worker.join(timeout=30)
+        assert not worker.is_alive()
+        assert spy.interrupts >= 1  # the second call's own cancel does interrupt
+    (result,) = results
+    assert result.status is PlanStatus.UNKNOWN and result.reason == "cancelled"
+
+
+def test_prepare_builds_the_fast_encoding_and_close_frees_it() -> None:
+    model = load_model(ROOT / "examples" / "conveyor.yaml")
+    planner = SatPlanner(model)
+    planner.prepare()
+    fast = planner.unrolling(Mode.FAST)
+    assert fast.states == min(WINDOW, model.defaults.max_steps) + 1
+    goal = resolve_predicate(model, "conveyor.s2")
+    result = planner.plan(PlanningProblem(model.initial_state(), goal))
+    assert result.status is PlanStatus.FOUND
+    assert planner.unrolling(Mode.FAST) is fast  # the plan used the prepared encoding
+    planner.close()
+    assert planner._unrollings == {}

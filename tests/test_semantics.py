@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-from seqplan import ModelBuilder
+from seqplan import Model, ModelBuilder
+from seqplan.domains import Domain, Value
 from seqplan.expr import Binary, Name, Not, format_expr
 from seqplan.parser import parse_predicate
 from seqplan.semantics import evaluate, holds, is_enabled, successors
 
 
-def cell():  # type: ignore[no-untyped-def]
+def cell() -> tuple[Model, dict[str, Domain], dict[str, Value]]:
     b = ModelBuilder("cell")
     r = b.resource("r")
     r.goal("x", "0..2", 2)

@@ -22,13 +22,13 @@ from rich.table import Table
 from seqplan.backends.explicit import ExplicitChecker
 from seqplan.backends.nusmv.checker import NusmvChecker
 from seqplan.backends.nusmv.executable import ExecutableChecker, find_executable
-from seqplan.backends.nusmv.process import BackendError, nusmv_available
-from seqplan.backends.protocol import CheckResult, PropertyChecker, Verdict
+from seqplan.backends.nusmv.process import nusmv_available
 from seqplan.backends.sat.invariants import SatChecker
 from seqplan.errors import ModelError, ModelErrors
 from seqplan.expr import Binary, Expr
 from seqplan.model import Model, Property, PropertyKind
 from seqplan.planning import Plan
+from seqplan.protocols import BackendError, CheckResult, PropertyChecker, Verdict
 from seqplan.temporal import FBinary, Unary, format_formula
 from seqplan.tui.show import console
 from seqplan.tui.tables import plan_json, step_table

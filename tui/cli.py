@@ -20,20 +20,22 @@ from seqplan import __name__ as _package
 from seqplan.backends.guards import extract_guards, guarded
 from seqplan.backends.nusmv.executable import ExecutablePlanner
 from seqplan.backends.nusmv.planner import NusmvPlanner
-from seqplan.backends.nusmv.process import BackendError, NusmvUserError
-from seqplan.backends.protocol import Planner
+from seqplan.backends.nusmv.process import NusmvUserError
 from seqplan.backends.sat import SatPlanner
 from seqplan.backends.smv.generate import check_model, plan_model
 from seqplan.describe import describe_model
 from seqplan.domains import Value
+from seqplan.durations import DurationError, parse_duration
 from seqplan.errors import ModelError, ModelErrors
-from seqplan.loader import load_model
 from seqplan.model import Model
 from seqplan.planning import Mode, PlanningProblem, PlanStatus
+from seqplan.protocols import BackendError, Planner
+from seqplan.python_models import load_any_model as load_model
 from seqplan.query import parse_assignment, resolve_predicate
 from seqplan.tui.checks import BACKENDS, Checks, render_checks, select_properties
 from seqplan.tui.guard_tables import render_guards, supervisor_json
 from seqplan.tui.plans import render_plan
+from seqplan.tui.run import RunOptions, run_model
 from seqplan.tui.show import render_model
 from seqplan.tui.tables import result_json
 
@@ -159,7 +161,11 @@ def plan(
     The NuSMV backends always find a shortest plan (BMC, one transition per step)."""
     loaded = _load(model, guards=not unguarded)
     problem = _problem(loaded, goal_text, assignments, max_steps, budget, optimal)
-    result = _planner(loaded, backend).plan(problem)
+    planner = _planner(loaded, backend)
+    try:
+        result = planner.plan(problem)
+    finally:
+        planner.close()
     if as_json:
         click.echo(json.dumps(result_json(result), indent=2))
     else:
@@ -329,6 +335,83 @@ def guards(model: str, as_json: bool) -> None:
         click.echo(json.dumps(supervisor_json(supervisor), indent=2))
     else:
         render_guards(supervisor)
+
+
+@cli.command()
+@click.argument("model", type=click.Path(dir_okay=False))
+@click.option(
+    "--plant",
+    type=click.Choice(["discrete"]),
+    default="discrete",
+    show_default=True,
+    help="What the engine drives: the discrete plant runs any model without physics.",
+)
+@click.option(
+    "--intent",
+    "intents",
+    multiple=True,
+    metavar="NAME",
+    help="Start this intention (repeatable; default: the model's start: true ones).",
+)
+@click.option("--goal", metavar="EXPR", help="Run one ad-hoc intention for this goal.")
+@click.option("--faults", type=click.Path(dir_okay=False), help="A fault script (YAML).")
+@click.option(
+    "--until",
+    "until",
+    default="done",
+    show_default=True,
+    metavar="done|DURATION",
+    help="End when every intention is finished, or at this time (like 30s).",
+)
+@click.option(
+    "--speed",
+    type=click.FloatRange(min=0, min_open=True),
+    default=1.0,
+    help="Run the clock this many times faster than real time.",
+)
+@click.option(
+    "--virtual",
+    is_flag=True,
+    help="Virtual time: as fast as the computer allows, plans computed inline.",
+)
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the plant's delays.")
+@click.option(
+    "--log",
+    type=click.Path(dir_okay=False, allow_dash=True),
+    help="Write every event as a JSON line to FILE (`-`: readable, on stderr).",
+)
+@click.option("--json", "as_json", is_flag=True, help="Events as JSON lines, summary last.")
+@reports_bad_input
+def run(
+    model: str,
+    plant: str,
+    intents: tuple[str, ...],
+    goal: str | None,
+    faults: str | None,
+    until: str,
+    speed: float,
+    virtual: bool,
+    seed: int,
+    log: str | None,
+    as_json: bool,
+) -> None:
+    """Run the cell headless: plan, act, watch, replan, until the intentions are done."""
+    if virtual and speed != 1.0:
+        raise click.UsageError("--speed and --virtual exclude each other")
+    if intents and goal is not None:
+        raise click.UsageError("give --intent or --goal, not both")
+    limit = None if until == "done" else _duration(until)
+    options = RunOptions(intents, goal, faults, limit, speed, virtual, seed, log, as_json)
+    sys.exit(run_model(load_model(Path(model)), options))
+
+
+def _duration(text: str) -> float:
+    try:
+        seconds = parse_duration(text)
+    except DurationError as error:
+        raise click.BadParameter(f"{error} (or done)", param_hint="--until") from None
+    assert seconds is not None
+    return seconds
 
 
 def main() -> None:

@@ -18,7 +18,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any
 
-import click
 import structlog
 
 from seqplan.adhoc import with_goal_intention
@@ -80,8 +79,9 @@ def prepare(model: Model, options: RunOptions) -> tuple[Model, list[str], FaultS
     return guarded(model), names, script
 
 
-def build_engine(model: Model, names: Sequence[str], script: FaultScript, *, seed: int,
-                 virtual: bool) -> tuple[Engine, DiscretePlant]:
+def build_engine(
+    model: Model, names: Sequence[str], script: FaultScript, *, seed: int, virtual: bool
+) -> tuple[Engine, DiscretePlant]:
     plant = DiscretePlant(model, script, seed=seed)
     engine = Engine(
         model,
@@ -232,8 +232,16 @@ def summary_data(summary: Summary) -> dict[str, Any]:
         ],
         "completed_operations": dict(summary.completed_operations),
         "plans": [
-            {"number": p.number, "role": p.role, "subject": p.subject, "reason": p.reason,
-             "status": p.status, "length": p.length, "seconds": p.seconds, "at": p.at}
+            {
+                "number": p.number,
+                "role": p.role,
+                "subject": p.subject,
+                "reason": p.reason,
+                "status": p.status,
+                "length": p.length,
+                "seconds": p.seconds,
+                "at": p.at,
+            }
             for p in summary.plans
         ],
         "errors": list(summary.errors),
@@ -250,8 +258,9 @@ def summary_lines(summary: Summary) -> list[str]:
     if summary.plans:
         seconds = sorted(p.seconds for p in summary.plans)
         found = sum(1 for p in summary.plans if p.status == "found")
+        median = seconds[len(seconds) // 2] * 1000
         lines.append(
-            f"Plans: {len(summary.plans)} ({found} found), median {seconds[len(seconds) // 2] * 1000:.1f} ms,"
+            f"Plans: {len(summary.plans)} ({found} found), median {median:.1f} ms,"
             f" slowest {seconds[-1] * 1000:.1f} ms; start-up {summary.start_up_seconds:.2f} s"
         )
     lines.append("Errors: " + ("; ".join(summary.errors) if summary.errors else "none"))

@@ -44,8 +44,10 @@ def _counts(model: Model) -> str:
         if any(v.kind is kind for v in variables)
     ]
     transitions = model.all_transitions
+    operators = sum(1 for r in model.resources if r.operator)
+    people = f" ({operators} operator{'' if operators == 1 else 's'})" if operators else ""
     parts = [
-        _plural(len(model.resources), "resource"),
+        _plural(len(model.resources), "resource") + people,
         f"{_plural(len(model.variables), 'variable')} ({', '.join(by_kind) or 'none'})",
         _plural(len(transitions), "transition"),
         _plural(len(model.all_specs), "specification"),
@@ -87,6 +89,15 @@ def _transitions_table(transitions: list[Transition]) -> Table:
     return table
 
 
+def _resources_table(model: Model) -> Table:
+    """Which resources are people and what each device does by itself without a controller."""
+    table = _table("Resources", "name", "operator", "when the controller is lost", "doc")
+    for r in model.resources:
+        lost = ", ".join(f"{name} := {format_value(value)}" for name, value in r.controller_lost)
+        table.add_row(r.name, "operator" if r.operator else "", lost, r.doc)
+    return table
+
+
 def render_model(model: Model, out: Console | None = None) -> None:
     out = out or console()
     where = f" ({model.source})" if model.source else ""
@@ -94,6 +105,9 @@ def render_model(model: Model, out: Console | None = None) -> None:
     out.print(f"  {_counts(model)}")
     out.print(f"  state space: {state_space_text(model.state_space_size())}")
     out.print()
+    if any(r.operator or r.controller_lost for r in model.resources):
+        out.print(_resources_table(model))
+        out.print()
     out.print(_variables_table(list(model.variables.values())))
     out.print()
     out.print(_transitions_table(list(model.all_transitions)))
@@ -120,10 +134,14 @@ def render_model(model: Model, out: Console | None = None) -> None:
     if model.intentions:
         out.print()
         intentions = _table("Intentions", "name", "goal", "pre", "start", "reset")
-        for i in model.intentions:
-            pre = "" if i.pre is None else format_expr(i.pre)
+        for intention in model.intentions:
+            pre = "" if intention.pre is None else format_expr(intention.pre)
             intentions.add_row(
-                i.name, format_expr(i.goal), pre, "yes" if i.start else "", ", ".join(i.reset)
+                intention.name,
+                format_expr(intention.goal),
+                pre,
+                "yes" if intention.start else "",
+                ", ".join(intention.reset),
             )
         out.print(intentions)
     if model.operation_specs:

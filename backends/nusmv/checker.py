@@ -15,11 +15,11 @@ from collections.abc import Sequence
 from dataclasses import replace
 
 from seqplan.backends.nusmv.messages import explain_error
-from seqplan.backends.nusmv.process import Cancelled, NusmvProcess, NusmvUserError
+from seqplan.backends.nusmv.process import NusmvProcess, NusmvUserError
 from seqplan.backends.nusmv.traces import Lasso, close_loop, shortest_lasso, to_lasso
-from seqplan.backends.protocol import CheckResult, Verdict
 from seqplan.backends.smv.generate import SmvModel, check_model
 from seqplan.model import Model, Property, PropertyKind
+from seqplan.protocols import Cancelled, CheckResult, Verdict
 from seqplan.system import System
 from seqplan.temporal import FNot, Formula, Unary, Until
 

@@ -1,9 +1,9 @@
 """A `NuSMV` or `nuXmv` executable as a backend (`--backend nuxmv`), for users who have one.
 
 The same SMV text as the pynusmv backend, run by the executable with a command script, one
-process per question (a budget is a kill). Verdicts are read from the lines NuSMV prints
-(`-- specification ... is true`), paths from its XML trace plugin (`show_traces -p 4`), so
-nuXmv's engines answer in the same terms as everything else.
+process per question (a budget or a cancelled `CancelToken` is a kill). Verdicts are read
+from the lines NuSMV prints (`-- specification ... is true`), paths from its XML trace
+plugin (`show_traces -p 4`), so nuXmv's engines answer in the same terms as everything else.
 """
 
 from __future__ import annotations
@@ -22,9 +22,8 @@ from pathlib import Path
 
 from seqplan.backends.nusmv.messages import explain_error
 from seqplan.backends.nusmv.planner import bmc_result, judged_plan
-from seqplan.backends.nusmv.process import BackendError, NusmvUserError
+from seqplan.backends.nusmv.process import NusmvUserError
 from seqplan.backends.nusmv.traces import RawStep, close_loop, shortest_lasso, to_lasso
-from seqplan.backends.protocol import CheckResult, Verdict
 from seqplan.backends.smv.generate import SmvModel, check_model, plan_model
 from seqplan.model import Model, Property, PropertyKind
 from seqplan.planning import (
@@ -32,6 +31,7 @@ from seqplan.planning import (
     PlanResult,
     PlanStatus,
 )
+from seqplan.protocols import BackendError, CancelToken, CheckResult, Verdict
 from seqplan.system import System
 
 EXECUTABLES = ("nuXmv", "NuSMV")
@@ -78,31 +78,35 @@ class NusmvExecutable:
             raise BackendError(HOW_TO_GET_ONE)
         self.path = found
         self.name = Path(found).name
-        self._lock = threading.Lock()
-        self._running: subprocess.Popen[str] | None = None
-        self._cancelled = threading.Event()
         self.busy = threading.Event()
         """Set while an executable runs (tests wait on it before they cancel)."""
 
-    def cancel(self) -> None:
-        """From another thread: kill the running executable; `ask` raises `TimeoutError`."""
-        self._cancelled.set()
-        with self._lock:
-            if self._running is not None:
-                self._running.kill()
-
     def ask_about(
-        self, model: Model, smv: SmvModel, build: str, command: str, budget: float
+        self,
+        model: Model,
+        smv: SmvModel,
+        build: str,
+        command: str,
+        budget: float,
+        cancel: CancelToken | None = None,
     ) -> Answer:
         """`ask`, with NuSMV's complaints told in the model's names."""
         try:
-            return self.ask(smv.text, build, command, budget)
+            return self.ask(smv.text, build, command, budget, cancel)
         except NusmvUserError as error:
             raise NusmvUserError(error.kind, explain_error(smv, model, error.message)) from None
 
-    def ask(self, smv_text: str, build: str, command: str, budget: float) -> Answer:
+    def ask(
+        self,
+        smv_text: str,
+        build: str,
+        command: str,
+        budget: float,
+        cancel: CancelToken | None = None,
+    ) -> Answer:
         """Load the model, `build` (`go` or `go_bmc`), run one check command, and read the
-        verdict and the trace it left."""
+        verdict and the trace it left. `TimeoutError` when the budget ran out or `cancel`
+        was cancelled."""
         with tempfile.TemporaryDirectory(prefix="seqplan-smv-") as folder:
             model = Path(folder, "model.smv")
             model.write_text(smv_text)
@@ -120,7 +124,7 @@ class NusmvExecutable:
                     ]
                 )
             )
-            output = self._run([self.path, "-source", str(script)], folder, budget)
+            output = self._run([self.path, "-source", str(script)], folder, budget, cancel)
             _raise_on_error(output, model)
             steps, loop = parse_xml_trace(trace.read_text()) if trace.exists() else (None, None)
         verdicts = _VERDICT.findall(output)
@@ -128,15 +132,18 @@ class NusmvExecutable:
         bounds = [int(b) for b in _NO_CEX.findall(output)]
         return Answer(holds, steps, loop, output, max(bounds, default=0))
 
-    def _run(self, command: list[str], folder: str, budget: float) -> str:
+    def _run(
+        self, command: list[str], folder: str, budget: float, cancel: CancelToken | None
+    ) -> str:
         """What the executable printed; `TimeoutError` when it ran out of time or was
         cancelled (it is killed either way)."""
-        self._cancelled.clear()
-        with self._lock:
-            process = subprocess.Popen(
-                command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=folder
-            )
-            self._running = process
+        token = cancel or CancelToken()
+        if token.cancelled:
+            raise TimeoutError(f"{self.name} was cancelled")
+        process = subprocess.Popen(
+            command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=folder
+        )
+        forget = token.on_cancel(process.kill)  # at once if the token was cancelled meanwhile
         self.busy.set()
         try:
             out, err = process.communicate(timeout=budget)  # apart: NuSMV interleaves them
@@ -145,10 +152,9 @@ class NusmvExecutable:
             process.communicate()
             raise TimeoutError(f"{self.name} ran out of time ({budget:.1f} s)") from error
         finally:
-            with self._lock:
-                self._running = None
+            forget()  # a late cancel must not reach the next process
             self.busy.clear()
-        if self._cancelled.is_set():
+        if token.cancelled:
             raise TimeoutError(f"{self.name} was cancelled")
         return out + err
 
@@ -255,7 +261,9 @@ def _verdict(
 
 
 class ExecutablePlanner:
-    """Plans with the executable's BMC (`check_ltlspec_bmc`, no loops): shortest plans."""
+    """Plans with the executable's BMC (`check_ltlspec_bmc`, no loops): shortest plans.
+
+    One process per call, so there is nothing to prepare and nothing to close."""
 
     def __init__(self, model: Model, executable: NusmvExecutable | None = None) -> None:
         self.model = model
@@ -263,16 +271,23 @@ class ExecutablePlanner:
         self.executable = executable or NusmvExecutable()
         self.name = self.executable.name
 
-    def cancel(self) -> None:
-        """From another thread: kill the running executable; the answer is `unknown`."""
-        self.executable.cancel()
+    def prepare(self) -> None:
+        pass
 
-    def plan(self, problem: PlanningProblem) -> PlanResult:
+    def close(self) -> None:
+        pass
+
+    def plan(self, problem: PlanningProblem, cancel: CancelToken | None = None) -> PlanResult:
         started = time.monotonic()
+        if cancel is not None and cancel.cancelled:
+            reason = f"{self.name} was cancelled"
+            return bmc_result(PlanStatus.UNKNOWN, problem, 0, started, self.name, reason)
         smv = plan_model(self.model, problem)
         command = f"check_ltlspec_bmc -k {problem.max_steps} -l X -P {smv.specs[0][1]}"
         try:
-            answer = self.executable.ask_about(self.model, smv, "go_bmc", command, problem.budget)
+            answer = self.executable.ask_about(
+                self.model, smv, "go_bmc", command, problem.budget, cancel
+            )
         except TimeoutError as error:
             return bmc_result(PlanStatus.UNKNOWN, problem, 0, started, self.name, str(error))
         if answer.holds is False and answer.steps is not None:

@@ -4,7 +4,8 @@ The problem is written as an SMV module (`seqplan.backends.smv.generate.plan_mod
 specification `G !_final`; NuSMV's BMC looks for a counterexample of 0, 1, 2, ... steps, so
 the first one found is a shortest plan (the same answer as the SAT planner's optimal mode).
 The path is read from pynusmv's trace object, mapped back to the model's names and replayed
-before it is returned.
+before it is returned. A cancelled `CancelToken` kills the worker; the next call starts
+another.
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ import time
 from collections.abc import Sequence
 
 from seqplan.backends.nusmv.messages import explain_error
-from seqplan.backends.nusmv.process import Cancelled, NusmvProcess, NusmvUserError
+from seqplan.backends.nusmv.process import NusmvProcess, NusmvUserError
 from seqplan.backends.nusmv.traces import RawStep, to_lasso
 from seqplan.backends.smv.generate import SmvModel, plan_model
 from seqplan.model import Model
@@ -26,6 +27,7 @@ from seqplan.planning import (
     dependencies,
     replay,
 )
+from seqplan.protocols import Cancelled, CancelToken
 from seqplan.system import System
 
 
@@ -35,15 +37,26 @@ class NusmvPlanner:
     name = "nusmv"
 
     def __init__(self, model: Model, process: NusmvProcess | None = None) -> None:
+        """`process`: a worker to share with other planners and checkers; its owner stops
+        it. Without one the planner starts its own, and `close` stops it."""
         self.model = model
         self.system = System(model)
+        self._owns_process = process is None
         self.process = process or NusmvProcess()
 
-    def cancel(self) -> None:
-        self.process.cancel()
+    def prepare(self) -> None:
+        """Start the worker now; the module it loads depends on the goal, so it is loaded
+        with the first problem."""
+        self.process.start()
 
-    def plan(self, problem: PlanningProblem) -> PlanResult:
+    def close(self) -> None:
+        if self._owns_process:
+            self.process.stop()
+
+    def plan(self, problem: PlanningProblem, cancel: CancelToken | None = None) -> PlanResult:
         started = time.monotonic()
+        if cancel is not None and cancel.cancelled:
+            return bmc_result(PlanStatus.UNKNOWN, problem, 0, started, self.name, "cancelled")
         smv = plan_model(self.model, problem)
         proven = [-1]
 
@@ -60,6 +73,7 @@ class NusmvPlanner:
                 deadline=started + problem.budget,
                 progress=report,
                 model=smv.module,
+                cancel=cancel,
             )
         except NusmvUserError as error:
             raise NusmvUserError(

@@ -2,9 +2,9 @@
 
 One `NusmvProcess` per backend instance serialises its requests (a lock: NuSMV is not thread
 safe, and one process serves one request at a time). A request that outlives its budget or
-is cancelled kills the process, so nothing of NuSMV's can hang the caller; the next request
-starts a fresh one and loads the model again. If NuSMV dies on its own, the caller gets a
-`BackendError` with what NuSMV printed last.
+whose `CancelToken` is cancelled kills the process, so nothing of NuSMV's can hang the
+caller; the next request starts a fresh one and loads the model again. If NuSMV dies on its
+own, the caller gets a `BackendError` with what NuSMV printed last.
 """
 
 from __future__ import annotations
@@ -21,9 +21,7 @@ from collections.abc import Callable
 from multiprocessing.connection import Connection
 from typing import Any
 
-
-class BackendError(Exception):
-    """The backend could not answer: NuSMV crashed, is missing, or rejected the model."""
+from seqplan.protocols import BackendError, Cancelled, CancelToken
 
 
 class NusmvUserError(BackendError):
@@ -33,14 +31,6 @@ class NusmvUserError(BackendError):
         super().__init__(f"{kind}: {message}")
         self.kind = kind
         self.message = message
-
-
-class Cancelled(Exception):
-    """The request was cancelled or ran out of time; the worker was killed."""
-
-    def __init__(self, reason: str) -> None:
-        super().__init__(reason)
-        self.reason = reason
 
 
 def nusmv_available() -> bool:
@@ -57,7 +47,8 @@ class NusmvProcess:
         self._conn: Connection | None = None
         self._log = os.path.join(tempfile.gettempdir(), f"seqplan-nusmv-{os.getpid()}-{id(self)}")
         self._loaded: str | None = None
-        self._cancel = threading.Event()
+        self._current: CancelToken | None = None
+        """The token of the request being served (`cancel` cancels it)."""
         self.starts = 0
         """How many worker processes were started (tests look)."""
         self.loads = 0
@@ -70,18 +61,26 @@ class NusmvProcess:
         deadline: float | None = None,
         progress: Callable[[Any], None] | None = None,
         model: str | None = None,
+        cancel: CancelToken | None = None,
     ) -> Any:
         """Send one request and wait for its answer (loading `model` first if it is not the
-        one the worker has); `progress` receives the worker's interim reports."""
+        one the worker has); `progress` receives the worker's interim reports. Raises
+        `Cancelled` when `cancel` is (or gets) cancelled or the deadline passes."""
+        token = cancel or CancelToken()
         with self._lock:
-            self._cancel.clear()
-            conn = self._ensure()
-            if model is not None and model != self._loaded:
-                self._loaded = None
-                self.loads += 1
-                self._call(conn, ("load", model), deadline, None)
-                self._loaded = model
-            return self._call(conn, (op, *args), deadline, progress)
+            if token.cancelled:  # before anything is started or loaded
+                raise Cancelled("cancelled")
+            self._current = token
+            try:
+                conn = self._ensure()
+                if model is not None and model != self._loaded:
+                    self._loaded = None
+                    self.loads += 1
+                    self._call(conn, ("load", model), deadline, None, token)
+                    self._loaded = model
+                return self._call(conn, (op, *args), deadline, progress, token)
+            finally:
+                self._current = None
 
     def _call(
         self,
@@ -89,6 +88,7 @@ class NusmvProcess:
         message: tuple[Any, ...],
         deadline: float | None,
         progress: Callable[[Any], None] | None,
+        token: CancelToken,
     ) -> Any:
         conn.send(message)
         while True:
@@ -97,7 +97,7 @@ class NusmvProcess:
                 ready = conn.poll(wait)
             except (EOFError, OSError):
                 ready = True
-            if self._cancel.is_set():
+            if token.cancelled:
                 self.stop()
                 raise Cancelled("cancelled")
             if not ready:
@@ -121,8 +121,16 @@ class NusmvProcess:
             return reply[1]
 
     def cancel(self) -> None:
-        """From another thread: the running request stops soon (the worker is killed)."""
-        self._cancel.set()
+        """From another thread: the running request, if any, stops soon (the worker is
+        killed); a request that starts later is not affected."""
+        current = self._current
+        if current is not None:
+            current.cancel()
+
+    def start(self) -> None:
+        """Start the worker now (at start-up), not on the first request."""
+        with self._lock:
+            self._ensure()
 
     def _ensure(self) -> Connection:
         if self._process is not None and self._process.poll() is None and self._conn is not None:

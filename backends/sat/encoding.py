@@ -14,8 +14,10 @@ from __future__ import annotations
 
 import itertools
 import operator
+import threading
 import time
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
 
 from pysat.card import CardEnc, EncType
 from pysat.solvers import Solver
@@ -23,6 +25,7 @@ from pysat.solvers import Solver
 from seqplan.domains import BoolDomain, Domain, Value
 from seqplan.expr import ARITH_OPS, Binary, Const, Expr, Not, Var, variables_of
 from seqplan.model import TransitionKind
+from seqplan.protocols import CancelToken
 from seqplan.system import CompiledTransition, System, reads_of
 
 SLICE = 20_000
@@ -60,6 +63,7 @@ class Unrolling:
         self._frozen: dict[str, int] = {}
         self._goals: dict[tuple[Expr, int], int] = {}
         self._completions: dict[tuple[str, int], int] = {}
+        self._choices: dict[tuple[tuple[str, ...], int], int] = {}
         self._gates: dict[tuple[object, ...], int] = {}
         self._exprs: dict[tuple[Expr, int, tuple[tuple[str, Expr], ...]], int] = {}
         self._vars: dict[tuple[str, Value, int], int] = {}
@@ -467,6 +471,18 @@ class Unrolling:
             self._add([-selector, *(self.act(name, i) for i in range(k))])
         return selector
 
+    def completion_choice(self, names: frozenset[str], k: int) -> int:
+        """Assume this literal for: one of the transitions `names` is taken before state k
+        (a variant operation completes with any one of its variants)."""
+        key = (tuple(sorted(names)), k)
+        selector = self._choices.get(key)
+        if selector is None:
+            self.ensure(k)
+            selector = self._choices[key] = self._new()
+            known = [n for n in key[0] if n in self.system.by_name]
+            self._add([-selector, *(self.act(n, i) for n in known for i in range(k))])
+        return selector
+
     def initial(self, state: Mapping[str, Value]) -> list[int]:
         self.ensure(0)
         start = [self.lit(name, value, 0) for name, value in state.items()]
@@ -490,17 +506,49 @@ class Unrolling:
     def solve_until(
         self, assumptions: list[int], deadline: float, stopped: Callable[[], bool] = lambda: False
     ) -> bool | None:
-        """Solve in slices, looking at the clock between them (None: out of time or stopped).
+        """Solve in slices, asking `stopped` before each and the clock after it (None: out of
+        time or stopped).
 
-        A timer's interrupt stops a long slice early; the slices make sure the call ends even
-        when an interrupt is lost because it came before the search had started.
+        An interrupt stops a long slice early; the slices make sure the call ends even when
+        an interrupt is lost because it came before the search had started.
         """
-        while True:
+        while not stopped():
             answer = self.solve(assumptions, SLICE)
             if answer is not None:
                 return answer
-            if stopped() or time.monotonic() >= deadline:
+            if time.monotonic() >= deadline:
                 return None
+        return None
+
+    @contextmanager
+    def interruptible(self, cancel: CancelToken, deadline: float) -> Iterator[None]:
+        """Inside: the token's cancel and the deadline interrupt the solver. Afterwards
+        neither can any more (a late cancel or a late timer must not stop the next call) and
+        no interrupt is left pending on the idle solver."""
+        lock = threading.Lock()
+        live = True
+
+        def interrupt() -> None:
+            with lock:
+                if live:
+                    self.solver.interrupt()
+
+        self.solver.clear_interrupt()  # one that came after the last call returned
+        timer = threading.Timer(max(0.0, deadline - time.monotonic()), interrupt)
+        timer.start()
+        forget = cancel.on_cancel(interrupt)
+        try:
+            yield
+        finally:
+            forget()
+            timer.cancel()
+            with lock:
+                live = False
+            self.solver.clear_interrupt()
+
+    def delete(self) -> None:
+        """Free the solver (its memory is outside Python's)."""
+        self.solver.delete()
 
     # reading a model ---------------------------------------------------------------------
 

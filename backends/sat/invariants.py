@@ -14,12 +14,12 @@ import itertools
 import threading
 import time
 
-from seqplan.backends.protocol import CheckResult, Verdict
 from seqplan.backends.sat.encoding import Unrolling
 from seqplan.domains import BoolDomain
 from seqplan.expr import Expr
 from seqplan.model import Model
 from seqplan.planning import Plan, PlanStep
+from seqplan.protocols import CheckResult, Verdict
 from seqplan.system import System
 
 

@@ -7,12 +7,13 @@ all horizons share; the first plan found is linearized and stripped of unneeded 
 Optimal mode deepens one transition at a time and so proves the plan shortest.
 
 Every call has a time budget (a timer interrupts the solver; the answer is then `unknown`)
-and can be cancelled from another thread with `cancel()`.
+and may carry a `CancelToken`: cancelled before the call, the answer is `unknown` at once;
+cancelled during it, the token interrupts the solver and the answer is `unknown` soon. The
+token belongs to that call only, so a late cancel never reaches the next one.
 """
 
 from __future__ import annotations
 
-import threading
 import time
 
 from seqplan.backends.sat.encoding import Unrolling
@@ -31,6 +32,7 @@ from seqplan.planning import (
     dependencies,
     replay,
 )
+from seqplan.protocols import CancelToken
 from seqplan.system import CompiledTransition, System
 
 GAMMA = 0.9
@@ -42,7 +44,8 @@ FIRST_BUDGET = 25
 
 
 class SatPlanner:
-    """Plans for one model; the encodings are built on first use and kept for replans."""
+    """Plans for one model; the encodings are built on first use (or by `prepare`) and kept
+    for replans. One call at a time: the engine gives each planning role a planner."""
 
     name = "sat"
 
@@ -51,8 +54,6 @@ class SatPlanner:
         self.system = System(model)
         self._solver = solver
         self._unrollings: dict[tuple[Mode, bool], Unrolling] = {}
-        self._cancelled = threading.Event()
-        self._active: Unrolling | None = None
 
     def unrolling(self, mode: Mode, recovery: bool = False) -> Unrolling:
         """The encoding for a mode; `recovery` for start states guard extraction forbids."""
@@ -65,15 +66,22 @@ class SatPlanner:
             self._unrollings[(mode, recovery)] = found
         return found
 
-    def cancel(self) -> None:
-        self._cancelled.set()
-        active = self._active
-        if active is not None:
-            active.solver.interrupt()
+    def prepare(self) -> None:
+        """Build fast mode's encoding (the runtime's) now, its first window of horizons
+        included, so the first plan does not pay for it."""
+        self.unrolling(Mode.FAST).ensure(min(WINDOW, self.model.defaults.max_steps))
 
-    def plan(self, problem: PlanningProblem) -> PlanResult:
-        self._cancelled.clear()
+    def close(self) -> None:
+        """Free the solvers; call it once no `plan` runs any more."""
+        for unrolling in self._unrollings.values():
+            unrolling.delete()
+        self._unrollings.clear()
+
+    def plan(self, problem: PlanningProblem, cancel: CancelToken | None = None) -> PlanResult:
+        token = cancel or CancelToken()
         started = time.monotonic()
+        if token.cancelled:
+            return self._unknown(problem, 0, started, token)
         deadline = started + problem.budget
         impossible = self._precheck(problem)
         if impossible:
@@ -85,18 +93,10 @@ class SatPlanner:
         unrolling = self.unrolling(
             problem.mode, recovery=forbidden is not None and bool(forbidden(problem.initial))
         )
-        unrolling.solver.clear_interrupt()  # one that came after the last call returned
-        self._active = unrolling
-        timer = threading.Timer(max(0.0, deadline - time.monotonic()), unrolling.solver.interrupt)
-        timer.start()
-        try:
+        with unrolling.interruptible(token, deadline):
             if problem.mode is Mode.OPTIMAL:
-                return self._deepen(unrolling, problem, started, deadline)
-            return self._parallel(unrolling, problem, started, deadline)
-        finally:
-            timer.cancel()
-            self._active = None
-            unrolling.solver.clear_interrupt()
+                return self._deepen(unrolling, problem, started, deadline, token)
+            return self._parallel(unrolling, problem, started, deadline, token)
 
     # searches ----------------------------------------------------------------------------
 
@@ -108,19 +108,22 @@ class SatPlanner:
             *(unrolling.frozen(x) for x in sorted(problem.frozen)),
             unrolling.goal(problem.goal, k),
             *(unrolling.completion(t, k) for t in sorted(problem.completions)),
+            *(unrolling.completion_choice(c, k) for c in problem.completion_choices),
         ]
 
-    def _stopped(self, deadline: float) -> bool:
-        return self._cancelled.is_set() or time.monotonic() >= deadline
-
     def _deepen(
-        self, unrolling: Unrolling, problem: PlanningProblem, started: float, deadline: float
+        self,
+        unrolling: Unrolling,
+        problem: PlanningProblem,
+        started: float,
+        deadline: float,
+        token: CancelToken,
     ) -> PlanResult:
         for k in range(1, problem.max_steps + 1):
             assumptions = self._assumptions(unrolling, problem, k)
-            answer = unrolling.solve_until(assumptions, deadline, self._cancelled.is_set)
+            answer = unrolling.solve_until(assumptions, deadline, lambda: token.cancelled)
             if answer is None:
-                return self._unknown(problem, k, started)
+                return self._unknown(problem, k, started, token)
             if answer:
                 true = set(unrolling.solver.get_model())
                 steps = []
@@ -131,7 +134,12 @@ class SatPlanner:
         return self._no_plan(problem, problem.max_steps, started)
 
     def _parallel(
-        self, unrolling: Unrolling, problem: PlanningProblem, started: float, deadline: float
+        self,
+        unrolling: Unrolling,
+        problem: PlanningProblem,
+        started: float,
+        deadline: float,
+        token: CancelToken,
     ) -> PlanResult:
         lowest = 1  # every shorter horizon is refuted
         effort = float(FIRST_BUDGET)
@@ -140,14 +148,16 @@ class SatPlanner:
             for n in horizons:
                 if n < lowest:
                     continue
+                if token.cancelled:  # an interrupt between two calls may be lost
+                    return self._unknown(problem, n, started, token)
                 share = max(1, int(effort * GAMMA ** (n - lowest)))
                 answer = unrolling.solve(self._assumptions(unrolling, problem, n), share)
                 if answer is True:
                     return self._found_rounds(unrolling, problem, n, started)
                 if answer is False:
                     lowest = n + 1  # monotone: rounds may be empty, so all shorter fail too
-                elif self._stopped(deadline):
-                    return self._unknown(problem, n, started)
+                elif token.cancelled or time.monotonic() >= deadline:
+                    return self._unknown(problem, n, started, token)
             effort *= 2
         return self._no_plan(problem, problem.max_steps, started)
 
@@ -206,10 +216,12 @@ class SatPlanner:
             PlanStatus.NO_PLAN, problem, horizon, started, True, f"no plan within {horizon} {unit}"
         )
 
-    def _unknown(self, problem: PlanningProblem, horizon: int, started: float) -> PlanResult:
+    def _unknown(
+        self, problem: PlanningProblem, horizon: int, started: float, token: CancelToken
+    ) -> PlanResult:
         why = (
             "cancelled"
-            if self._cancelled.is_set()
+            if token.cancelled
             else f"no answer within the budget of {problem.budget:g} s"
         )
         return self._result(PlanStatus.UNKNOWN, problem, horizon, started, False, why)
@@ -224,6 +236,9 @@ class SatPlanner:
         for name in sorted(problem.completions):
             if name not in self.system.by_name or name in problem.disabled:
                 return f"{name} must fire but is switched off"
+        for choice in problem.completion_choices:
+            if all(n not in self.system.by_name or n in problem.disabled for n in choice):
+                return f"one of {', '.join(sorted(choice))} must fire but all are switched off"
         for variable, value, text in _goal_literals(problem.goal):
             if problem.initial.get(variable) == value:
                 continue

@@ -389,8 +389,9 @@ def plan_model(model: Model, problem: PlanningProblem) -> SmvModel:
     b = _Builder(system, stutter=False)
     transitions = [t for t in system.transitions if t.name not in problem.disabled]
     steps = b.steps(transitions, sorted(problem.frozen))
-    done = []
-    for name in sorted(problem.completions):
+    flags: dict[str, str] = {}
+    latched = set(problem.completions).union(*problem.completion_choices)
+    for name in sorted(n for n in latched if n in system.by_name):
         flag = b.names.add("done", name, f"_done_{b.names.smv('transition', name)}")
         b.extra_variables.append({"ident": flag, "type": "boolean", "comment": f"{name} fired"})
         steps.append(
@@ -399,7 +400,11 @@ def plan_model(model: Model, problem: PlanningProblem) -> SmvModel:
                 "text": f"next({flag}) = ({flag} | {b.names.smv('transition', name)})",
             }
         )
-        done.append(flag)
+        flags[name] = flag
+    done = [flags.get(name, "FALSE") for name in sorted(problem.completions)]
+    for choice in problem.completion_choices:
+        members = [flags[n] for n in sorted(choice) if n in flags]
+        done.append("(" + " | ".join(members) + ")" if members else "FALSE")
     goal = b.define("_goal", b.text(problem.goal), "the goal")
     falsifiers = [
         f"!({b.text(_falsifies(b, t, problem.goal))})"
