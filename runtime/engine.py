@@ -114,7 +114,7 @@ class Engine:
         drivers: Sequence[Driver] = (),
         inline_planning: bool = False,
         stop_timeout: float = 10.0,
-        stuck_periods: int = 3,
+        stuck_periods: int = 5,
     ) -> None:
         self.model = model
         self.system = System(model)
@@ -192,6 +192,7 @@ class Engine:
         self._planning_busy = False
         self._plan_wanted: asyncio.Event | None = None
         self._wake: asyncio.Event | None = None
+        self._recheck_now: asyncio.Event | None = None
         self._loop: asyncio.AbstractEventLoop | None = None
         self._t0 = 0.0
         self._started = False
@@ -288,6 +289,7 @@ class Engine:
         self._t0 = loop.time()
         self._plan_wanted = asyncio.Event()
         self._wake = asyncio.Event()
+        self._recheck_now = asyncio.Event()
         if not self._inline:
             self._executor = ThreadPoolExecutor(max_workers=2, thread_name_prefix="seqplan-plan")
         tasks: list[asyncio.Task[None]] = []
@@ -625,9 +627,34 @@ class Engine:
             else:
                 self.unavailable.add(resource)
             self._publish(ev.AvailabilityChanged, resource=resource, available=available)
+            if available:
+                self._forgive(resource)
         if changed:
             self._update_blocked()
             self._request("transitions", "resource availability changed")
+
+    def _forgive(self, resource: str) -> None:
+        """A resource is back: it gets its goal values again; its effects that failed
+        meanwhile failed because it was away, so they are cleared; and what is in error is
+        rechecked at once (`error` is only for what no plan reaches with every resource
+        available)."""
+        goals = {
+            v.name: self.runner.state[v.name]
+            for r in self.model.resources
+            if r.name == resource
+            for v in r.variables
+            if v.kind is VarKind.GOAL
+        }
+        self._send_goals(goals)  # what it may have missed while away
+        mine = self._resource_transitions[resource]
+        cleared = [f.name for f in self.runner.failed if f.name in mine]
+        if cleared:
+            kept = tuple(f for f in self.runner.failed if f.name not in mine)
+            self.runner = replace(self.runner, failed=kept)
+            for name in cleared:
+                self._publish(ev.EffectCleared, effect=name)
+        if self._recheck_now is not None:
+            self._recheck_now.set()
 
     def _switched_off_controlled(self) -> frozenset[str]:
         return frozenset().union(*(self._controlled_of[r] for r in self.unavailable))
@@ -695,7 +722,7 @@ class Engine:
         if run.state == state and run.reason == reason:
             return
         before, run.state, run.reason, run.since = run.state, state, reason, self.now()
-        if state == "executing":
+        if before == "waiting" and state == "executing":
             run.completed = set()
         self._publish(
             ev.IntentionChanged,
@@ -1074,8 +1101,11 @@ class Engine:
     # the background recheck --------------------------------------------------------------
 
     async def _recheck_loop(self) -> None:
+        assert self._recheck_now is not None
         while True:
-            await asyncio.sleep(self.defaults.recheck_period)
+            with contextlib.suppress(TimeoutError):
+                await asyncio.wait_for(self._recheck_now.wait(), self.defaults.recheck_period)
+            self._recheck_now.clear()
             await self._recheck()
 
     async def _recheck(self) -> None:

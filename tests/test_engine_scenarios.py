@@ -228,3 +228,95 @@ def test_effects_in_another_order_than_planned_are_no_failure() -> None:
     ]
     assert run.summary.ok and not run.of(ev.EffectFailed)
     assert not run.violations
+
+
+ROBOT_CELL = "examples/conveyor_robot.yaml"
+
+
+def test_a_variant_operation_with_the_other_outcome_is_no_error() -> None:
+    """The operation plan assumes one colour; the camera sees the other: `scan` completes
+    as that variant, the operation level is planned again and the product still arrives."""
+    nominal = run_scenario(model_from(ROBOT_CELL))
+    assumed = next(
+        e.steps
+        for e in nominal.of(ev.PlanFound)
+        if isinstance(e, ev.PlanFound) and e.role == "operations"
+    )
+    planned = next(s for s in assumed if s.startswith("complete scan"))
+    other = "green" if "red" in planned else "red"
+    dropped = "red" if other == "green" else "green"
+    run = run_scenario(
+        model_from(ROBOT_CELL), faults=f"faults:\n  - {{at: 0s, drop: camera.see_{dropped}}}\n"
+    )
+    assert run.summary.ok
+    assert run.final["color"] == other and run.final["product"] == "bin"
+    scan = [
+        e
+        for e in run.of(ev.OperationChanged)
+        if isinstance(e, ev.OperationChanged) and e.operation == "scan"
+    ]
+    assert scan[-1].reason == f"completed as {other}"
+    replans = [
+        e
+        for e in run.of(ev.PlanRequested)
+        if isinstance(e, ev.PlanRequested) and e.role == "operations"
+    ]
+    assert any("not as planned" in e.reason for e in replans)
+    assert not run.of(ev.EffectFailed) and not run.violations
+
+
+def test_a_resource_offline_blocks_its_operations_and_they_go_on_when_it_is_back() -> None:
+    """The camera stops answering (no heartbeat) before the scan: scan is blocked, not in
+    error; when the camera is back everything is replanned and the product delivered."""
+    faults = """
+delays: {effects: {conveyor.arrive: 4s}}
+faults:
+  - {at: 0s, freeze: camera, for: 12s}
+"""
+    run = run_scenario(model_from(ROBOT_CELL), faults=faults)
+    availability = [
+        (e.resource, e.available, e.at)
+        for e in run.of(ev.AvailabilityChanged)
+        if isinstance(e, ev.AvailabilityChanged)
+    ]
+    assert [(r, a) for r, a, _ in availability] == [("camera", False), ("camera", True)]
+    assert 5.0 < availability[0][2] < 6.0 and 12.0 <= availability[1][2] < 14.0
+    blocked = [
+        (e.operation, e.reason)
+        for e in run.of(ev.OperationBlocked)
+        if isinstance(e, ev.OperationBlocked)
+    ]
+    assert ("scan", "waiting for camera") in blocked and ("scan", "") in blocked
+    assert ("executing", "error") not in run.operation_changes("scan")
+    assert run.summary.ok and run.final["product"] == "bin"
+    scanned = [
+        e.at
+        for e in run.of(ev.OperationChanged)
+        if isinstance(e, ev.OperationChanged) and e.operation == "scan" and e.after == "idle"
+    ]
+    assert scanned and scanned[0] > availability[1][2]
+    assert not run.violations
+
+
+def test_effects_that_failed_while_their_resource_was_away_are_forgiven_when_it_is_back() -> None:
+    """The camera goes silent just as the scan starts: its effects time out (1 s) before its
+    heartbeat does (5 s), so scan goes to error; when the camera is back it gets its goal
+    values again, its failed effects are cleared, and the error is rechecked at once."""
+    faults = "faults:\n  - {at: 0s, freeze: camera, for: 12s}\n"
+    run = run_scenario(model_from(ROBOT_CELL), faults=faults)
+    assert ("executing", "error") in run.operation_changes("scan")
+    back = [
+        e.at
+        for e in run.of(ev.AvailabilityChanged)
+        if isinstance(e, ev.AvailabilityChanged) and e.available
+    ]
+    cleared = [e.at for e in run.of(ev.EffectCleared) if isinstance(e, ev.EffectCleared)]
+    assert back and cleared and cleared[0] == back[0]
+    resent = [
+        e
+        for e in run.of(ev.GoalsSent)
+        if isinstance(e, ev.GoalsSent) and e.resource == "camera" and e.at == back[0]
+    ]
+    assert resent and resent[0].values["camera.snap"] is True
+    assert run.summary.ok and run.final["product"] == "bin"
+    assert not run.violations
