@@ -41,6 +41,9 @@ def quiet_goal(
 
 
 def _enabled(t: Transition, domains: dict[str, Domain]) -> Expr:
+    """Its guard holds, every fixed write stays inside its domain (else the transition is
+    not enabled at all), and some write changes its variable."""
+    inside: list[Expr] = []
     changes: list[Expr] = []
     for action in t.actions:
         domain = domains[action.target]
@@ -48,22 +51,16 @@ def _enabled(t: Transition, domains: dict[str, Domain]) -> Expr:
             if domain.size() > 1:
                 changes.append(TRUE)
             continue
-        change: Expr = (
-            Not(Binary("<->", Var(action.target), action.value))
-            if isinstance(domain, BoolDomain)
-            else Binary("!=", Var(action.target), action.value)
-        )
         if isinstance(domain, RangeDomain) and not _stays_inside(action.value, domain):
-            inside = Binary(
-                "&&",
-                Binary(">=", action.value, Const(domain.low)),
-                Binary("<=", action.value, Const(domain.high)),
-            )
-            change = Binary("&&", change, inside)
-        changes.append(change)
+            inside.append(Binary(">=", action.value, Const(domain.low)))
+            inside.append(Binary("<=", action.value, Const(domain.high)))
+        if isinstance(domain, BoolDomain):
+            changes.append(Not(Binary("<->", Var(action.target), action.value)))
+        else:
+            changes.append(Binary("!=", Var(action.target), action.value))
     if not changes:
         return Const(False)
-    return Binary("&&", t.full_guard, _disjunction(changes))
+    return _conjunction([t.full_guard, *inside, _disjunction(changes)])
 
 
 def _stays_inside(value: Expr, domain: RangeDomain) -> bool:

@@ -1,0 +1,112 @@
+"""The engine's parts on their own: the quiet goal, the event bus, effects out of order."""
+
+from __future__ import annotations
+
+import itertools
+
+from hypothesis import HealthCheck, given, settings
+from model_strategies import GeneratedModel, models
+
+from seqplan import load_model, load_model_text
+from seqplan.domains import Value
+from seqplan.model import TransitionKind
+from seqplan.planning import Plan, PlanStep, dependencies
+from seqplan.runtime import events as ev
+from seqplan.runtime.quiet import quiet_goal
+from seqplan.runtime.runner_state import initial_runner_state, start_plan
+from seqplan.runtime.tick import tick
+from seqplan.system import System, compile_expr
+
+
+def _states(system: System, limit: int = 400) -> list[dict[str, Value]]:
+    names = list(system.domains)
+    values = [system.domains[n].values() for n in names]
+    found: list[dict[str, Value]] = []
+    for combo in itertools.islice(itertools.product(*values), limit):
+        found.append(dict(zip(names, combo, strict=True)))
+    return found
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(models())
+def test_the_quiet_goal_holds_exactly_where_nothing_would_happen_by_itself(
+    generated: GeneratedModel,
+) -> None:
+    """Against the one meaning of "enabled": quiet ⇔ no automatic transition and no effect
+    with a timeout is enabled (System.enabled decides, domains and free choices included)."""
+    system = System(generated.model)
+    quiet = compile_expr(quiet_goal(system))
+    watched = [
+        t
+        for t in system.transitions
+        if t.kind is TransitionKind.AUTOMATIC
+        or (t.kind is TransitionKind.EFFECT and t.transition.timeout is not None)
+    ]
+    for state in _states(system):
+        expected = not any(system.enabled(t, state) for t in watched)
+        assert bool(quiet(state)) == expected, state
+
+
+def test_the_quiet_goal_of_the_conveyor_is_the_motor_off_or_nothing_to_move() -> None:
+    system = System(load_model("examples/conveyor.yaml"))
+    quiet = compile_expr(quiet_goal(system))
+    base: dict[str, Value] = {"conveyor.s1": False, "conveyor.s2": False, "product": "s1"}
+    assert quiet({**base, "conveyor.motor": False, "conveyor.between": True})
+    assert not quiet({**base, "conveyor.motor": True, "conveyor.between": True})
+    assert quiet({**base, "conveyor.motor": True, "conveyor.between": False})
+
+
+async def test_a_lagging_subscriber_gets_merged_state_changes_and_a_drop_count() -> None:
+    bus = ev.EventBus()
+    sub = bus.subscribe(maxsize=3)
+    bus.publish(ev.StateChanged(0.0, {"a": 1}))
+    bus.publish(ev.StateChanged(0.1, {"b": 2}))
+    for i in range(5):
+        bus.publish(ev.EffectFailed(0.2 + i, effect=f"e{i}"))
+    bus.close()
+    got = [e async for e in sub]
+    assert isinstance(got[0], ev.EventsDropped) and got[0].count == 3
+    assert isinstance(got[1], ev.StateChanged) and dict(got[1].changes) == {"a": 1, "b": 2}
+    assert [e.effect for e in got[2:] if isinstance(e, ev.EffectFailed)] == ["e0", "e1"]
+
+
+PRESS = """
+model: press
+resources:
+  press:
+    goal: {on: bool = false}
+    measured: {x: bool = false, y: bool = false}
+    controlled: {start: "!on / on := true", stop: "on / on := false"}
+    effects:
+      first: {do: "on && !x / x := true", timeout: 5s}
+      second: {do: "on && !y / y := true", timeout: 5s}
+    specs:
+      together: "!(x && !y && !on) && !(y && !x && !on)"
+"""
+
+
+def test_an_effect_that_happens_early_is_matched_to_its_pending_step_and_flagged() -> None:
+    """SEMANTICS §9: the plan awaits `first`, then `second` (dependent through the
+    specification); the world does `second` first. It is matched to its earliest pending
+    step although that step is not ready, so the plan does not stall on it, and the tick
+    reports it off plan for the caller to check the rest."""
+    system = System(load_model_text(PRESS))
+    state = system.model.initial_state()
+    names = ["press.start", "press.first", "press.second"]
+    steps, current = [], dict(state)
+    for name in names:
+        current = next(system.successors(system.by_name[name], current))
+        steps.append(PlanStep(name, current))
+    plan = Plan(state, tuple(steps), dependencies(system, names))
+    assert 1 in plan.depends_on[2]
+    runner = start_plan(system, initial_runner_state(system), plan)
+    first = tick(system, runner, {}, 0.0)
+    assert [t.transition for t in first.taken] == ["press.start"] and not first.off_plan
+    early = tick(system, first.runner, {"press.y": True}, 0.5)
+    assert [(o.effect, o.step, o.in_order) for o in early.observed] == [("press.second", 2, False)]
+    assert early.off_plan == ("press.second",)
+    assert early.runner.progress is not None and early.runner.progress.done == {0, 2}
+    late = tick(system, early.runner, {"press.x": True}, 1.0)
+    assert [(o.effect, o.step, o.in_order) for o in late.observed] == [("press.first", 1, True)]
+    assert late.runner.progress is not None and late.runner.progress.finished
+    assert late.off_plan == ()
