@@ -298,12 +298,12 @@ def test_one_at_a_time_holds_in_every_state(robot: tuple[Model, SatOperationPlan
     result = planner.plan(stuck)
     assert result.status is PlanStatus.NO_PLAN
     assert oracle_length(model, stuck) is None
-    verdict = replay_operations(model, stuck, result_steps_of_place(holding))
+    verdict = replay_operations(model, stuck, place_steps(holding))
     assert not verdict.ok and verdict.failed_step == 0
     assert "violates one_at_a_time" in verdict.reason
 
 
-def result_steps_of_place(decisions: dict[str, Value]) -> list[OperationStep]:
+def place_steps(decisions: Mapping[str, Value]) -> list[OperationStep]:
     return [
         OperationStep(START, "place", None, decisions),
         OperationStep(COMPLETE, "place", None, {**decisions, "product": "bin"}),
@@ -458,7 +458,7 @@ def test_operations_that_share_nothing_may_run_at_once() -> None:
         ("start", "fb", None),
         ("complete", "fb", None),
     ]
-    assert result.plan.depends_on == (frozenset(), {0}, frozenset(), {2})
+    assert result.plan.depends_on == (frozenset(), frozenset({0}), frozenset(), frozenset({2}))
     assert assert_partial_order_is_safe(model, problem, result.plan.steps) == 6
     # an invariant naming both orders them
     one_at_a_time = two_stations("!(op.fa == executing && op.fb == executing)")
@@ -551,6 +551,14 @@ def test_a_running_search_can_be_cancelled_and_a_late_cancel_harms_nothing() -> 
     result = planner.plan(easy, CancelToken())
     assert result.status is PlanStatus.FOUND and result.plan is not None
     assert len(result.plan.steps) == 2
+    # an interrupt that reaches the solver during a later call is not that call's cancel:
+    # the search goes on until its own budget
+    stray = threading.Timer(0.2, planner.unrolling().solver.interrupt)
+    stray.start()
+    result = planner.plan(replace(problem, budget=1.0), CancelToken())
+    stray.join()
+    assert result.reason == "no answer within the budget of 1 s"
+    assert result.seconds >= 0.9
 
 
 def test_a_token_of_a_finished_call_cancels_nothing_later(
@@ -682,7 +690,7 @@ def operation_models(draw: st.DrawFn) -> Model:
             pre = literal(own.name, own.initial) if draw(st.booleans()) else None
             outcomes = [draw(effects([own], own))]
         else:
-            pre = draw(conditions(decisions, last)) if last and draw(st.booleans()) else None
+            pre = draw(conditions(decisions, last)) if draw(st.booleans()) and last else None
             outcomes = [
                 draw(effects(decisions, own)) for _ in range(draw(st.sampled_from([1, 1, 1, 2])))
             ]
@@ -798,4 +806,4 @@ def test_the_generated_problems_mean_something() -> None:
         test_the_planner_agrees_with_breadth_first_search()
     print("operation plan lengths:", dict(sorted(LENGTHS.items())))
     assert LENGTHS["none"] > 0 and sum(LENGTHS.values()) > LENGTHS["none"] + LENGTHS["0"]
-    assert any(int(k) >= 4 for k in LENGTHS if k != "none")
+    assert sum(n for k, n in LENGTHS.items() if k != "none" and int(k) >= 6) >= 10
