@@ -3,9 +3,11 @@
 The plant keeps a state of its own (what the world is), takes the goal values the engine
 sends, and lets each enabled effect with a timeout happen after a delay (fixed or random
 from a seed, always below the effect's timeout), applying all its writes to its own state
-and reporting the measured ones. The operations' and automatic transitions' writes to
-estimated variables are mirrored (never their goal writes: those are the controller's), so
-effects whose guards read the controller's memory still see it. A fault script can drop,
+and reporting the measured ones. Effect guards may read the controller's memory (estimated
+and decision variables, which no device has): a plant that runs beside an engine `follow`s
+its state and reads that memory from it; alone, it mirrors the writes of automatic
+transitions to estimated variables itself (never their goal writes: those are the
+controller's). A fault script can drop,
 delay or perform effects, freeze a resource and change measured values by itself.
 
 It serves every resource of the model through one driver; it runs on asyncio timers alone,
@@ -16,7 +18,7 @@ from __future__ import annotations
 
 import asyncio
 import random
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 from seqplan.domains import Value
@@ -61,10 +63,40 @@ class DiscretePlant:
         self._lost_applied = False
         self._timers: list[asyncio.TimerHandle] = []
         self._heartbeat: asyncio.Handle | None = None
+        self._memory: Callable[[], Mapping[str, Value]] | None = None
         self._effects = tuple(t for t in self.system.transitions if t.kind is TransitionKind.EFFECT)
         self._mirrored = tuple(
             t for t in self.system.transitions if t.kind is TransitionKind.AUTOMATIC
         )
+
+    def follow(self, memory: Callable[[], Mapping[str, Value]]) -> Callable[[object], None]:
+        """Read the controller's estimated and decision variables from `memory` (the engine's
+        state); returns a bus listener that re-evaluates the effects when that memory
+        changes (`engine.bus.listen(plant.follow(lambda: engine.runner.state))`)."""
+        self._memory = memory
+        remembered = {
+            n for n, v in self.model.variables.items()
+            if v.kind in (VarKind.ESTIMATED, VarKind.DECISION)
+        }
+
+        def listener(event: object) -> None:
+            changes = getattr(event, "changes", None)
+            if self._link is not None and changes and remembered & set(changes):
+                self._after_change()
+
+        return listener
+
+    def _view(self) -> dict[str, Value]:
+        """The world as the effects' guards see it: the plant's state, with the controller's
+        memory where the plant follows an engine."""
+        if self._memory is None:
+            return self.state
+        view = dict(self.state)
+        memory = self._memory()
+        for name, variable in self.model.variables.items():
+            if variable.kind in (VarKind.ESTIMATED, VarKind.DECISION):
+                view[name] = memory[name]
+        return view
 
     # the driver protocol -----------------------------------------------------------------
 
@@ -140,12 +172,15 @@ class DiscretePlant:
 
     def _after_change(self) -> None:
         """Mirror the controller's memory, fire conditional faults, (re)schedule effects."""
-        self._mirror()
+        if self._memory is None:
+            self._mirror()
+        view = self._view()
         for fault in list(self._waiting_faults):
-            if fault.when is not None and holds(fault.when, self.state):
+            if fault.when is not None and holds(fault.when, view):
                 self._fire(fault)
+        view = self._view()
         for effect in self._effects:
-            self._schedule(effect)
+            self._schedule(effect, view)
 
     def _mirror(self) -> None:
         for _ in range(self.model.defaults.livelock_bound):
@@ -165,9 +200,9 @@ class DiscretePlant:
             if not moved:
                 return
 
-    def _schedule(self, effect: CompiledTransition) -> None:
+    def _schedule(self, effect: CompiledTransition, view: Mapping[str, Value]) -> None:
         name = effect.name
-        enabled = self.system.enabled(effect, self.state)
+        enabled = self.system.enabled(effect, view)
         pending = self._pending.get(name)
         if not enabled or effect.transition.timeout is None or self._is_dropped(name):
             if pending is not None:
@@ -195,11 +230,12 @@ class DiscretePlant:
         resource = effect.transition.resource
         if not forced and (self._is_dropped(name) or (resource and self._is_frozen(resource))):
             return
-        options = list(self.system.successors(effect, self.state))
+        view = self._view()
+        options = list(self.system.successors(effect, view))
         if not options:
             return
         after = options[0] if len(options) == 1 else self._random.choice(options)
-        changed = {n: v for n, v in after.items() if self.state[n] != v}
+        changed = {n: v for n, v in after.items() if view[n] != v}
         self.state.update(changed)
         self._report(changed)
         self._after_change()
@@ -231,7 +267,7 @@ class DiscretePlant:
         elif fault.action == "delay":
             self._extra[fault.target] = fault.seconds or 0.0
             if self._cancel_pending(fault.target):
-                self._schedule(self.system.by_name[fault.target])
+                self._schedule(self.system.by_name[fault.target], self._view())
         elif fault.action == "freeze":
             self._frozen[fault.target] = until
             for effect in self._effects:

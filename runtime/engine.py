@@ -23,6 +23,7 @@ import contextlib
 import functools
 import itertools
 import threading
+import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
@@ -339,14 +340,13 @@ class Engine:
         )
 
     async def _start_up(self) -> None:
-        loop = asyncio.get_running_loop()
-        started = loop.time()
+        started = time.perf_counter()  # a measurement for the summary, not a clock it runs on
         for driver in self._drivers:
             await driver.start(self)
         for resource in self._driver_of:
             self._last_seen.setdefault(resource, 0.0)
         await self._in_thread(self._build_planners)
-        self.start_up_seconds = loop.time() - started
+        self.start_up_seconds = time.perf_counter() - started
         self._started = True
         self._send_goals(
             {

@@ -49,6 +49,15 @@ expect 1 "Liveness without fairness: the camera may snap for ever while the prod
 step "The same model with a fairness assumption: the product arrives" \
     $seqplan check docs/examples/liveness_fair.yaml
 first 31 "The model as NuSMV reads it" $seqplan smv docs/examples/liveness.yaml
+step "Run it, in real time: the engine plans, starts the belt and watches the product arrive" \
+    $seqplan run examples/conveyor.yaml --goal 'product == s2'
+step "Run the robot cell in virtual time: four operations, one plan each" \
+    $seqplan run examples/conveyor_robot.yaml --virtual
+step "The product lifted off the belt: arrive times out, move goes to error and comes back" \
+    $seqplan run examples/conveyor.yaml --goal 'product == s2' \
+    --faults docs/examples/lift.yaml --virtual
+step "The assembly cell of the thesis (section 5.2): robot, tools, camera, AGV and operator" \
+    $seqplan run examples/assembly_cell.yaml --virtual
 step "The same conveyor built in Python equals the YAML one" \
     .venv/bin/python -c 'import runpy; from seqplan import load_model
 built = runpy.run_path("examples/conveyor.py")["build"]()

@@ -90,6 +90,7 @@ def run_scenario(
         drivers=[plant],
         inline_planning=True,
     )
+    engine.bus.listen(plant.follow(lambda: engine.runner.state))
     recorded: list[ev.Event] = []
     system = System(model)
     states: list[Mapping[str, Value]] = []
