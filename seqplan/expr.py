@@ -45,10 +45,23 @@ class Name:
     span: Span | None = field(default=None, compare=False, repr=False)
 
 
+def _cached_hash(node: object, key: tuple[object, ...]) -> int:
+    """A tree node's hash, computed once: encoders key their caches by whole expressions,
+    and a dataclass's own hash walks the whole tree on every lookup."""
+    found: int | None = node.__dict__.get("_hash")
+    if found is None:
+        found = hash(key)
+        object.__setattr__(node, "_hash", found)
+    return found
+
+
 @dataclass(frozen=True)
 class Not:
     operand: Expr
     span: Span | None = field(default=None, compare=False, repr=False)
+
+    def __hash__(self) -> int:
+        return _cached_hash(self, ("!", self.operand))
 
 
 @dataclass(frozen=True)
@@ -59,6 +72,9 @@ class Binary:
     left: Expr
     right: Expr
     span: Span | None = field(default=None, compare=False, repr=False)
+
+    def __hash__(self) -> int:
+        return _cached_hash(self, (self.op, self.left, self.right))
 
 
 Expr = Const | Var | Name | Not | Binary
