@@ -75,7 +75,8 @@ class DiscretePlant:
         changes (`engine.bus.listen(plant.follow(lambda: engine.runner.state))`)."""
         self._memory = memory
         remembered = {
-            n for n, v in self.model.variables.items()
+            n
+            for n, v in self.model.variables.items()
             if v.kind in (VarKind.ESTIMATED, VarKind.DECISION)
         }
 

@@ -171,6 +171,8 @@ class Engine:
         }
 
         self.schedule: Schedule | None = None
+        self.plan_number = 0
+        """The number of the transition plan being followed (its `plan_found` event's)."""
         self.problem: PlanningProblem | None = None
         """The transition problem the current plan solves (to check it after surprises)."""
         self.completed_operations: dict[str, int] = {}
@@ -524,6 +526,7 @@ class Engine:
                 step=observed.step,
                 seconds=observed.at - observed.started,
                 in_order=observed.in_order,
+                plan=self.plan_number if observed.step is not None else 0,
             )
         for taken in result.taken:
             self._publish(
@@ -531,6 +534,7 @@ class Engine:
                 transition=taken.transition,
                 transition_kind=taken.kind.value,
                 step=taken.step,
+                plan=self.plan_number if taken.step is not None else 0,
             )
         for name in result.timed_out:
             self._publish(ev.EffectFailed, effect=name, timeout=self._timeout_of(name))
@@ -818,6 +822,7 @@ class Engine:
     def _drop_plan(self) -> None:
         self.runner = start_plan(self.system, self.runner, None)
         self.problem = None
+        self.plan_number = 0
 
     async def _planning_loop(self) -> None:
         assert self._plan_wanted is not None
@@ -891,7 +896,7 @@ class Engine:
     ) -> OperationResult | None:
         planner = self._operation_planner(role)
         number = next(self._plan_numbers)
-        self._publish(ev.PlanRequested, role=role, reason=reason, subject=subject)
+        self._publish(ev.PlanRequested, plan=number, role=role, reason=reason, subject=subject)
         started = self.now()
         result = await self._cancellable(lambda token: planner.plan(problem, token))
         if result is None:
@@ -905,6 +910,7 @@ class Engine:
             )
             self._publish(
                 ev.PlanFound,
+                plan=number,
                 role=role,
                 reason=reason,
                 subject=subject,
@@ -916,6 +922,7 @@ class Engine:
         else:
             self._publish(
                 ev.PlanFailed,
+                plan=number,
                 role=role,
                 reason=reason,
                 subject=subject,
@@ -983,7 +990,7 @@ class Engine:
         if result is None:
             return
         if result.status is PlanStatus.FOUND and result.plan is not None:
-            self._adopt(problem, result.plan)
+            self._adopt(problem, result.plan, self.plans[-1].number)
             return
         self._drop_plan()
         if not active:
@@ -998,7 +1005,7 @@ class Engine:
     async def _each_alone(self, active: list[str], reason: str, joint: PlanResult) -> None:
         """No plan for all executing operations: plan each alone; those with no plan go to
         error (or are blocked, when a plan exists with every resource available)."""
-        first_plan: tuple[PlanningProblem, Plan] | None = None
+        first_plan: tuple[PlanningProblem, Plan, int] | None = None
         failing: list[tuple[str, str]] = []
         for op in active if len(active) > 1 else []:
             problem = self.transition_problem([op])
@@ -1006,7 +1013,7 @@ class Engine:
             if result is None:
                 return
             if result.status is PlanStatus.FOUND and result.plan is not None:
-                first_plan = first_plan or (problem, result.plan)
+                first_plan = first_plan or (problem, result.plan, self.plans[-1].number)
                 continue
             failing.append((op, result.reason))
         if len(active) == 1:
@@ -1030,13 +1037,14 @@ class Engine:
             # each has a plan alone but not together: run them one after another
             self._adopt(*first_plan)
 
-    def _adopt(self, problem: PlanningProblem, plan: Plan) -> None:
+    def _adopt(self, problem: PlanningProblem, plan: Plan, number: int) -> None:
         if self.runner.state != problem.initial and not plan_still_reaches(
             self.system, problem, plan, frozenset(), self.runner.state
         ):
             self._request("transitions", "the world moved while the plan was computed")
             return
         self.problem = problem
+        self.plan_number = number
         self.runner = start_plan(self.system, self.runner, plan)
         self._wakeup()
 
@@ -1045,7 +1053,7 @@ class Engine:
     ) -> PlanResult | None:
         planner = self._transition_planner(role)
         number = next(self._plan_numbers)
-        self._publish(ev.PlanRequested, role=role, reason=reason, subject=subject)
+        self._publish(ev.PlanRequested, plan=number, role=role, reason=reason, subject=subject)
         started = self.now()
         result = await self._cancellable(lambda token: planner.plan(problem, token))
         if result is None:
@@ -1058,6 +1066,7 @@ class Engine:
         if result.status is PlanStatus.FOUND and plan is not None:
             self._publish(
                 ev.PlanFound,
+                plan=number,
                 role=role,
                 reason=reason,
                 subject=subject,
@@ -1069,6 +1078,7 @@ class Engine:
         else:
             self._publish(
                 ev.PlanFailed,
+                plan=number,
                 role=role,
                 reason=reason,
                 subject=subject,

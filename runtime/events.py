@@ -55,6 +55,8 @@ class TransitionTaken(Event):
     transition: str = ""
     transition_kind: str = ""
     step: int | None = None
+    plan: int = 0
+    """The transition plan being followed (0: none)."""
     kind: ClassVar[str] = "transition_taken"
 
 
@@ -67,6 +69,7 @@ class EffectObserved(Event):
     step: int | None = None
     seconds: float = 0.0
     in_order: bool = True
+    plan: int = 0
     kind: ClassVar[str] = "effect_observed"
 
 
@@ -98,8 +101,10 @@ class GoalsSent(Event):
 
 @dataclass(frozen=True)
 class PlanRequested(Event):
-    """A planner was asked: `role` (operations, transitions, alone, recheck, quiet), why."""
+    """A planner was asked: `role` (operations, transitions, alone, recheck), why; `plan`
+    numbers the request, and the answer carries the same number."""
 
+    plan: int = 0
     role: str = ""
     reason: str = ""
     subject: str = ""
@@ -109,6 +114,7 @@ class PlanRequested(Event):
 
 @dataclass(frozen=True)
 class PlanFound(Event):
+    plan: int = 0
     role: str = ""
     reason: str = ""
     subject: str = ""
@@ -123,6 +129,7 @@ class PlanFound(Event):
 class PlanFailed(Event):
     """No plan (`status` no_plan) or no answer in time (`unknown`); `why` in words."""
 
+    plan: int = 0
     role: str = ""
     reason: str = ""
     subject: str = ""

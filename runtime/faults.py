@@ -19,6 +19,7 @@ state holds (`when`). Mistakes are reported like a model's: file, line, column, 
 
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -32,10 +33,14 @@ from seqplan.domains import Value
 from seqplan.durations import DurationError, parse_duration
 from seqplan.errors import ErrorSink, Location, ModelErrors
 from seqplan.expr import Expr
+from seqplan.loader import _Reader as _ModelReader
 from seqplan.model import Model, TransitionKind, VarKind
 from seqplan.query import parse_assignment, resolve_predicate
 
 ACTIONS = ("drop", "delay", "freeze", "set", "do")
+
+_ZERO = re.compile(r"\s*0+(\.0*)?\s*(ms|s|min)?\s*\Z")
+"""`at: 0`, `0s`, `0ms`: a fault that fires at the start (other durations must be > 0)."""
 
 
 @dataclass(frozen=True)
@@ -76,14 +81,23 @@ def load_faults(path: str | Path, model: Model) -> FaultScript:
     file = str(path)
     try:
         text = Path(path).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as error:
-        raise ModelErrors.single(f"cannot read the fault script: {error}", Location(file)) from None
+    except FileNotFoundError:
+        raise ModelErrors.single("no such file", Location(file)) from None
+    except IsADirectoryError:
+        raise ModelErrors.single("is a directory, not a fault script", Location(file)) from None
+    except UnicodeDecodeError as error:
+        message = f"not a text file: the byte 0x{error.object[error.start]:02x} is not UTF-8"
+        raise ModelErrors.single(message, Location(file)) from None
+    except OSError as error:
+        message = f"cannot read the fault script: {error.strerror or error}"
+        raise ModelErrors.single(message, Location(file)) from None
     return load_faults_text(text, model, file)
 
 
 def load_faults_text(text: str, model: Model, file: str = "<faults>") -> FaultScript:
     reader = _Reader(text, file, model)
     yaml = YAML(typ="rt", pure=True)
+    yaml.preserve_quotes = True  # to find a condition's characters in the file again
     yaml.version = (1, 2)
     try:
         root = yaml.load(text)
@@ -102,6 +116,8 @@ class _Reader:
         self.file = file
         self.model = model
         self.sink = ErrorSink()
+        self.locator = _ModelReader(text, file)
+        """The model loader's reader, for where an expression's characters stand."""
         self.effects = {t.name for t in model.all_transitions if t.kind is TransitionKind.EFFECT}
 
     def at(self, line: int, column: int, width: int = 1) -> Location:
@@ -140,9 +156,10 @@ class _Reader:
                     self.key_at(root, str(key)),
                     str(key),
                 )
-        delays = self.delays(root["delays"], root) if "delays" in root else Delays()
+        present = "delays" in root and root["delays"] is not None
+        delays = self.delays(root["delays"], root) if present else Delays()
         faults: list[Fault] = []
-        if "faults" in root:
+        if "faults" in root and root["faults"] is not None:  # `faults:` alone: none
             items = root["faults"]
             if not isinstance(items, CommentedSeq):
                 self.error("`faults:` is a list of faults", self.value_at(root, "faults"), "faults")
@@ -154,7 +171,7 @@ class _Reader:
         return FaultScript(delays, tuple(faults))
 
     def duration(self, mapping: CommentedMap, key: str, path: str) -> float | None:
-        if key == "at" and str(mapping[key]).strip() in ("0", "0s", "0ms"):
+        if key == "at" and _ZERO.match(str(mapping[key])):
             return 0.0  # a fault may fire at the start
         try:
             return parse_duration(str(mapping[key]))
@@ -189,7 +206,13 @@ class _Reader:
                         self.value_at(node, "jitter"),
                         path,
                     )
-            elif key == "effects" and isinstance(node["effects"], CommentedMap):
+            elif key == "effects" and not isinstance(node["effects"], CommentedMap):
+                self.error(
+                    "`effects:` maps effects to their delays, like {conveyor.arrive: 1s}",
+                    self.value_at(node, "effects"),
+                    path,
+                )
+            elif key == "effects":
                 table = node["effects"]
                 for name in table:
                     where = self.key_at(table, str(name))
@@ -266,6 +289,13 @@ class _Reader:
         return Fault(action, target, values, at, when, seconds, where)
 
     def effect(self, item: CommentedMap, key: str, path: str) -> str:
+        if not isinstance(item[key], str):
+            self.error(
+                f"`{key}:` names one effect, like conveyor.arrive",
+                self.value_at(item, key),
+                f"{path}.{key}",
+            )
+            return ""
         name = str(item[key])
         if name not in self.effects:
             self.error(
@@ -278,7 +308,13 @@ class _Reader:
     def resource(self, item: CommentedMap, path: str) -> str:
         name = str(item["freeze"])
         known = [r.name for r in self.model.resources]
-        if name not in known:
+        if not isinstance(item["freeze"], str):
+            self.error(
+                f"`freeze:` names one resource (the model's: {', '.join(known)})",
+                self.value_at(item, "freeze"),
+                f"{path}.freeze",
+            )
+        elif name not in known:
             self.error(
                 f"unknown resource '{name}' (the model's: {', '.join(known)})",
                 self.value_at(item, "freeze"),
@@ -304,7 +340,10 @@ class _Reader:
                 name, value = parse_assignment(self.model, text, "set")
             except ModelErrors as errors:
                 for error in errors:
-                    self.error(error.message, where, f"{path}.set.{key}")
+                    loc = error.location
+                    on_value = loc is not None and (loc.caret or 1) > len(str(key)) + 1
+                    at = self.value_at(node, key) if on_value else where
+                    self.error(error.message, at, f"{path}.set.{key}")
                 continue
             if self.model.variables[name].kind is not VarKind.MEASURED:
                 self.error(
@@ -318,20 +357,27 @@ class _Reader:
         return found
 
     def condition(self, item: CommentedMap, path: str) -> Expr | None:
-        text = str(item["when"])
+        value = item["when"]
         where = self.value_at(item, "when")
+        if isinstance(value, bool):  # `when: true` is YAML's boolean
+            value = "true" if value else "false"
+        elif not isinstance(value, str):
+            self.error(
+                'a condition is an expression over the model\'s variables, like "conveyor.s2"',
+                where,
+                path,
+            )
+            return None
+        text = str(value)
         try:
             return resolve_predicate(self.model, text, self.file)
         except ModelErrors as errors:
+            src = self.locator.src(value, where)  # each character where it stands in the file
             for error in errors:
                 loc = error.location
-                offset = 0 if loc is None or loc.caret is None else loc.caret - 1
-                width = 1 if loc is None else loc.width
-                quoted = 1 if self.quoted(where) else 0
-                self.error(error.message, where.shifted(offset + quoted, width), path)
+                if loc is None or loc.caret is None:
+                    self.error(error.message, where, path)
+                    continue
+                start = loc.caret - 1
+                self.error(error.message, src.locate((start, start + loc.width)), path)
             return None
-
-    def quoted(self, where: Location) -> bool:
-        line = self.lines[(where.line or 1) - 1] if self.lines else ""
-        column = (where.column or 1) - 1
-        return column < len(line) and line[column] in "\"'"
