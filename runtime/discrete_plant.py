@@ -47,6 +47,8 @@ class DiscretePlant:
         self.resources = tuple(r.name for r in model.resources)
         self.system = System(model, spontaneous=True)
         self.state: dict[str, Value] = dict(model.initial_state())
+        self.stopped_by_controller = False
+        """Whether the engine said goodbye (`stop(controller_leaving=True)`)."""
         self.fired: list[Fault] = []
         """Faults that have fired, in order (for tests and the summary)."""
         self._random = random.Random(seed)
@@ -132,6 +134,7 @@ class DiscretePlant:
         self._lost_applied = False
 
     async def stop(self, *, controller_leaving: bool) -> None:
+        self.stopped_by_controller = controller_leaving
         if controller_leaving:
             self._controller_lost()
         for timer in self._timers:

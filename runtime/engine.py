@@ -200,6 +200,7 @@ class Engine:
         self._t0 = 0.0
         self._started = False
         self._stopping: str | None = None
+        self._crash: BaseException | None = None
         self._stuck_since: float | None = None
         self._last_heartbeat = -1e9
         self.start_up_seconds = 0.0
@@ -304,8 +305,13 @@ class Engine:
                 asyncio.create_task(self._planning_loop(), name="seqplan-planning"),
                 asyncio.create_task(self._recheck_loop(), name="seqplan-recheck"),
             ]
+            for task in tasks:
+                task.add_done_callback(self._task_ended)
             end_reason = await self._main_loop(until)
-            await self._shut_down(end_reason)
+            if self._crash is None:
+                await self._shut_down(end_reason)
+            else:  # no plans to be had: only tell the devices the controller goes
+                await self._stop_drivers()
         except asyncio.CancelledError:
             end_reason = "interrupted"
             await self._shut_down(end_reason)
@@ -326,7 +332,17 @@ class Engine:
                 op_planner.close()
             self._publish(ev.EngineStopped, reason=end_reason)
             self.bus.close()
+        if self._crash is not None:
+            raise self._crash  # a bug in seqplan: the caller shows its traceback
         return self.summary(end_reason)
+
+    def _task_ended(self, task: asyncio.Task[None]) -> None:
+        """A background task that dies (a bug, or a listener that raised) ends the run at
+        once instead of leaving it waiting for plans that never come."""
+        if task.cancelled() or task.exception() is None:
+            return
+        self._crash = task.exception()
+        self.request_stop(f"internal error in {task.get_name()}: {self._crash!r}")
 
     def summary(self, end_reason: str = "") -> Summary:
         return Summary(
@@ -433,6 +449,9 @@ class Engine:
                 self._wake.clear()
             if self._quiet:
                 self._error("the cell did not reach a quiet state before stopping", "")
+        await self._stop_drivers()
+
+    async def _stop_drivers(self) -> None:
         for driver in self._drivers:
             await driver.stop(controller_leaving=True)
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import runpy
 import traceback
+from dataclasses import replace
 from pathlib import Path
 
 from seqplan.errors import Location, ModelErrors
@@ -43,7 +44,7 @@ def load_any_model(path: str | Path) -> Model:
         raise ModelErrors.single(
             f"build() returned {type(model).__name__}, not a Model", Location(str(path))
         )
-    return model
+    return model if model.source is not None else replace(model, source=str(path))
 
 
 def _user_frame(error: BaseException, path: Path) -> Location:

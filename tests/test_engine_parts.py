@@ -2,16 +2,25 @@
 
 from __future__ import annotations
 
+import asyncio
 import itertools
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from model_strategies import GeneratedModel, models
 
 from seqplan import load_model, load_model_text
+from seqplan.adhoc import with_goal_intention
+from seqplan.backends.guards import guarded
+from seqplan.backends.sat import SatPlanner
+from seqplan.backends.sat.operations import SatOperationPlanner
 from seqplan.domains import Value
 from seqplan.model import TransitionKind
 from seqplan.planning import Plan, PlanStep, dependencies
 from seqplan.runtime import events as ev
+from seqplan.runtime.clock import virtual_event_loop
+from seqplan.runtime.discrete_plant import DiscretePlant
+from seqplan.runtime.engine import Engine
 from seqplan.runtime.quiet import quiet_goal
 from seqplan.runtime.runner_state import initial_runner_state, start_plan
 from seqplan.runtime.tick import tick
@@ -110,3 +119,31 @@ def test_an_effect_that_happens_early_is_matched_to_its_pending_step_and_flagged
     assert [(o.effect, o.step, o.in_order) for o in late.observed] == [("press.first", 1, True)]
     assert late.runner.progress is not None and late.runner.progress.finished
     assert late.off_plan == ()
+
+
+def test_a_background_task_that_fails_ends_the_run_with_its_error() -> None:
+    """A bug (here: a listener that raises inside the planning task) must not leave the run
+    waiting for plans that never come; the drivers are still told the controller goes."""
+    model, name = with_goal_intention(load_model("examples/conveyor.yaml"), "product == s2")
+    model = guarded(model)
+    plant = DiscretePlant(model)
+    engine = Engine(
+        model,
+        transition_planner=SatPlanner,
+        operation_planner=SatOperationPlanner,
+        drivers=[plant],
+        inline_planning=True,
+    )
+    engine.start_intention(name)
+
+    def listener(event: ev.Event) -> None:
+        if isinstance(event, ev.PlanFound):
+            raise RuntimeError("a listener failed")
+
+    engine.bus.listen(listener)
+    loop = virtual_event_loop()
+    with asyncio.Runner(loop_factory=lambda: loop) as runner:
+        with pytest.raises(RuntimeError, match="a listener failed"):
+            runner.run(engine.run(until=60.0))
+        assert loop.time() < 1.0
+    assert plant.stopped_by_controller

@@ -366,7 +366,7 @@ def guards(model: str, as_json: bool) -> None:
 @click.option(
     "--speed",
     type=click.FloatRange(min=0, min_open=True),
-    default=1.0,
+    default=None,
     help="Run the clock this many times faster than real time.",
 )
 @click.option(
@@ -389,19 +389,20 @@ def run(
     goal: str | None,
     faults: str | None,
     until: str,
-    speed: float,
+    speed: float | None,
     virtual: bool,
     seed: int,
     log: str | None,
     as_json: bool,
 ) -> None:
     """Run the cell headless: plan, act, watch, replan, until the intentions are done."""
-    if virtual and speed != 1.0:
+    if virtual and speed is not None:
         raise click.UsageError("--speed and --virtual exclude each other")
     if intents and goal is not None:
         raise click.UsageError("give --intent or --goal, not both")
     limit = None if until == "done" else _duration(until)
-    options = RunOptions(intents, goal, faults, limit, speed, virtual, seed, log, as_json)
+    rate = 1.0 if speed is None else speed
+    options = RunOptions(intents, goal, faults, limit, rate, virtual, seed, log, as_json)
     sys.exit(run_model(load_model(Path(model)), options))
 
 
@@ -415,4 +416,8 @@ def _duration(text: str) -> float:
 
 
 def main() -> None:
-    cli(prog_name="seqplan")
+    try:
+        cli(prog_name="seqplan")
+    except KeyboardInterrupt:  # Ctrl-C before a command could handle it (while importing)
+        click.echo("interrupted", err=True)
+        sys.exit(130)

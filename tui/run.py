@@ -4,19 +4,21 @@ One line per meaningful event (an operation started or completed, a plan found w
 length and time, an effect failed, an error, a cancel), never one per tick; at the end a
 summary. `--json` prints every event as a JSON line and the summary as the last line.
 Exit codes: 0 every intention done, 1 otherwise, 2 bad input, 130 after Ctrl-C (143 after
-SIGTERM) once the cell has been brought to rest and the drivers told.
+SIGTERM, 141 when standard output was closed) once the cell has been brought to rest and the
+drivers told.
 """
 
 from __future__ import annotations
 
 import asyncio
 import json
+import os
 import signal
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, Any, TextIO
 
 import structlog
 
@@ -25,7 +27,7 @@ from seqplan.backends.guards import guarded
 from seqplan.backends.sat import SatPlanner
 from seqplan.backends.sat.operations import SatOperationPlanner
 from seqplan.domains import format_value
-from seqplan.errors import Location, ModelErrors
+from seqplan.errors import Location, ModelError, ModelErrors
 from seqplan.model import Model
 from seqplan.runtime import events as ev
 from seqplan.runtime.clock import scaled_event_loop, virtual_event_loop
@@ -36,6 +38,8 @@ from seqplan.runtime.faults import FaultScript, load_faults
 
 EXIT_INTERRUPTED = 130
 EXIT_TERMINATED = 143
+EXIT_OUTPUT_CLOSED = 141
+"""128 + SIGPIPE, as if the pipe had ended the process; but the cell was brought to rest."""
 
 
 @dataclass(frozen=True)
@@ -59,21 +63,31 @@ def prepare(model: Model, options: RunOptions) -> tuple[Model, list[str], FaultS
         model, name = with_goal_intention(model, options.goal)
         names.append(name)
     known = [i.name for i in model.intentions]
-    for name in options.intents:
-        if name not in known:
-            listing = ", ".join(known) if known else "none"
-            raise ModelErrors.single(
-                f"unknown intention '{name}' (the model's intentions: {listing})",
-                Location("--intent"),
+    listing = (
+        f"the model's intentions: {', '.join(known)}"
+        if known
+        else "the model has no intentions; give --goal EXPR"
+    )
+    unknown = [name for name in options.intents if name not in known]
+    if unknown:
+        raise ModelErrors(
+            ModelError(
+                f"unknown intention '{name}' ({listing})",
+                Location("--intent", None, None, name, 1, max(1, len(name))),
             )
+            for name in unknown
+        )
     if not names:
         names = [i.name for i in model.intentions if i.start]
     if not names:
-        listing = ", ".join(known) if known else "none"
+        hint = (
+            f"name one with --intent NAME ({listing}) or give --goal EXPR"
+            if known
+            else "give --goal EXPR (the model has no intentions)"
+        )
         raise ModelErrors.single(
-            "nothing to run: the model starts no intention; name one with --intent NAME or "
-            f"give --goal EXPR (the model's intentions: {listing})",
-            Location(model.source or "<model>"),
+            f"nothing to run: no intention of the model has `start: true`; {hint}",
+            Location(model.source or f"model {model.name}"),
         )
     script = FaultScript() if options.faults is None else load_faults(options.faults, model)
     return guarded(model), names, script
@@ -90,6 +104,7 @@ def build_engine(
         drivers=[plant],
         inline_planning=virtual,
     )
+    engine.bus.listen(plant.follow(lambda: engine.runner.state))
     for name in names:
         engine.start_intention(name)
     return engine, plant
@@ -98,11 +113,19 @@ def build_engine(
 def run_model(model: Model, options: RunOptions, out: IO[str] | None = None) -> int:
     """Run and report; the exit code."""
     stream = out or sys.stdout
-    runnable, names, script = prepare(model, options)
-    engine, _ = build_engine(runnable, names, script, seed=options.seed, virtual=options.virtual)
-    _configure_logging(options.log)
+    try:
+        runnable, names, script = prepare(model, options)
+        log = _open_log(options.log)
+        engine, _ = build_engine(
+            runnable, names, script, seed=options.seed, virtual=options.virtual
+        )
+    except KeyboardInterrupt:  # Ctrl-C before anything ran: nothing to bring to rest
+        print("interrupted before the run started", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    _configure_logging(options.log, log)
     engine.bus.listen(EventLogger())
-    printer = JsonPrinter(stream) if options.as_json else LinePrinter(stream)
+    kind = JsonPrinter if options.as_json else LinePrinter
+    printer = kind(stream, lambda: engine.request_stop("the output was closed"))
     engine.bus.listen(printer)
     loop = virtual_event_loop() if options.virtual else scaled_event_loop(options.speed)
     received: list[int] = []
@@ -121,12 +144,40 @@ def run_model(model: Model, options: RunOptions, out: IO[str] | None = None) -> 
     printer.summary(summary)
     if received:
         return EXIT_INTERRUPTED if received[0] == signal.SIGINT else EXIT_TERMINATED
+    if printer.closed:
+        _discard(stream)
+        return EXIT_OUTPUT_CLOSED
     return 0 if summary.ok else 1
 
 
-def _configure_logging(path: str | None) -> None:
-    """JSON lines to `path` (`-`: readable lines on standard error); otherwise only errors,
-    on standard error."""
+def _discard(stream: IO[str]) -> None:
+    """What is still buffered for a closed pipe goes nowhere, so that Python's last flush at
+    exit does not fail (and print an error) as well."""
+    try:
+        fd = stream.fileno()
+    except (OSError, ValueError):
+        return
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, fd)
+    os.close(devnull)
+
+
+def _open_log(path: str | None) -> TextIO | None:
+    """The log file, opened before anything runs: a path that cannot be written is bad
+    input (exit 2), not a traceback."""
+    if path is None or path == "-":
+        return None
+    try:
+        return Path(path).open("w", encoding="utf-8")  # open as long as the run
+    except OSError as error:
+        raise ModelErrors.single(
+            f"cannot write the log: {error.strerror or error}", Location(path)
+        ) from None
+
+
+def _configure_logging(path: str | None, handle: TextIO | None = None) -> None:
+    """JSON lines to `handle` (the file `path`; `-`: readable lines on standard error);
+    otherwise only errors, on standard error."""
     import logging
 
     shared: list[Any] = [
@@ -148,7 +199,8 @@ def _configure_logging(path: str | None) -> None:
             cache_logger_on_first_use=False,
         )
     else:
-        handle = Path(path).open("w", encoding="utf-8")  # noqa: SIM115 (lives with the run)
+        if handle is None:
+            handle = _open_log(path)
         structlog.configure(
             processors=[*shared, structlog.processors.JSONRenderer(default=str)],
             wrapper_class=structlog.make_filtering_bound_logger(logging.DEBUG),
@@ -173,14 +225,18 @@ def describe(event: ev.Event) -> str | None:
         return f"operation {event.operation} {what}"
     if isinstance(event, ev.PlanFound):
         steps = ", ".join(event.steps[:6]) + (", …" if len(event.steps) > 6 else "")
-        return (
-            f"plan ({event.role}, {event.mode}) for {event.subject}: {event.length} steps in "
-            f"{event.seconds * 1000:.1f} ms" + (f": {steps}" if steps else "")
+        kind = event.role if event.mode in ("", event.role) else f"{event.role}, {event.mode}"
+        count = f"{event.length} step{'' if event.length == 1 else 's'}"
+        took = f"{event.seconds * 1000:.1f} ms"
+        return f"plan ({kind}) for {event.subject}: {count} in {took}" + (
+            f": {steps}" if steps else ""
         )
     if isinstance(event, ev.PlanFailed):
-        return f"no plan ({event.role}) for {event.subject}: {event.status}, {event.why}"
+        answer = "no plan" if event.status == "no_plan" else "no answer in time"
+        return f"{answer} ({event.role}) for {event.subject}: {event.why}"
     if isinstance(event, ev.EffectFailed):
-        return f"effect {event.effect} failed: not seen within {_value(event.timeout)} s"
+        within = "" if event.timeout is None else f" within {event.timeout:g} s"
+        return f"effect {event.effect} failed: not seen{within}"
     if isinstance(event, ev.Unexpected):
         if event.transition:
             return f"unexpected: {event.transition} happened where the plan did not expect it"
@@ -194,30 +250,44 @@ def describe(event: ev.Event) -> str | None:
     return None
 
 
-class LinePrinter:
-    def __init__(self, out: IO[str]) -> None:
-        self.out = out
+class _Printer:
+    """Writes lines as they happen. A listener on the engine's bus must not raise, so when
+    the output goes away (`seqplan run ... | head`) it stops writing, sets `closed` and
+    calls `on_closed` (the run stops cleanly)."""
 
+    def __init__(self, out: IO[str], on_closed: Callable[[], None] | None = None) -> None:
+        self.out = out
+        self.closed = False
+        self._on_closed = on_closed
+
+    def write(self, text: str) -> None:
+        if self.closed:
+            return
+        try:
+            self.out.write(text)
+            self.out.flush()
+        except (OSError, ValueError):  # a closed pipe, or a closed file
+            self.closed = True
+            if self._on_closed is not None:
+                self._on_closed()
+
+
+class LinePrinter(_Printer):
     def __call__(self, event: ev.Event) -> None:
         line = describe(event)
         if line is not None:
-            self.out.write(f"{event.at:9.2f} s  {line}\n")
-            self.out.flush()
+            self.write(f"{event.at:9.2f} s  {line}\n")
 
     def summary(self, summary: Summary) -> None:
-        for line in summary_lines(summary):
-            self.out.write(line + "\n")
+        self.write("".join(line + "\n" for line in summary_lines(summary)))
 
 
-class JsonPrinter:
-    def __init__(self, out: IO[str]) -> None:
-        self.out = out
-
+class JsonPrinter(_Printer):
     def __call__(self, event: ev.Event) -> None:
-        self.out.write(json.dumps(event.data(), default=str) + "\n")
+        self.write(json.dumps(event.data(), default=str) + "\n")
 
     def summary(self, summary: Summary) -> None:
-        self.out.write(json.dumps({"summary": summary_data(summary)}, default=str) + "\n")
+        self.write(json.dumps({"summary": summary_data(summary)}, default=str) + "\n")
 
 
 def summary_data(summary: Summary) -> dict[str, Any]:
