@@ -683,9 +683,11 @@ class Engine:
         return frozenset().union(*(self._controlled_of[r] for r in self.unavailable))
 
     def _update_blocked(self) -> None:
-        for op in self.operation_states:
+        """Executing operations that use an unavailable resource are blocked; an operation
+        that is not executing waits for nothing."""
+        for op, state in self.operation_states.items():
             missing = sorted(self._uses[op] & self.unavailable)
-            why = f"waiting for {', '.join(missing)}" if missing else ""
+            why = f"waiting for {', '.join(missing)}" if missing and state == "executing" else ""
             self._set_blocked(op, why)
 
     def _set_blocked(self, op: str, why: str) -> None:
@@ -762,6 +764,10 @@ class Engine:
             return
         self.operation_states[op] = state
         self._publish(ev.OperationChanged, operation=op, before=before, after=state, reason=reason)
+        if state != "executing":
+            self._set_blocked(op, "")
+        elif self._uses[op] & self.unavailable:
+            self._update_blocked()
 
     def _operation_completed(self, op: str, variant: str | None) -> None:
         """Its automatic transition fired: completed, planned or by hand (SEMANTICS §7)."""
