@@ -72,6 +72,7 @@ def start_up() -> dict[str, float]:
     t2 = time.perf_counter()
     plant = DiscretePlant(model)
     engine = engine_for(model, [plant], inline=True)
+    engine.bus.listen(plant.follow(lambda: engine.runner.state))
     marks: dict[str, float] = {}
 
     def mark(event: ev.Event) -> None:
@@ -81,7 +82,7 @@ def start_up() -> dict[str, float]:
     engine.bus.listen(mark)
 
     async def main() -> None:
-        await engine.run(until=0.0)
+        await engine.run(until=0.001)
 
     t3 = time.perf_counter()
     loop = virtual_event_loop()
@@ -222,56 +223,40 @@ def loop_lag(robots: int, bolts: int) -> dict[str, float]:
 # 4. effect timeout to the new plan --------------------------------------------------------
 
 
-def replan_latency() -> dict[str, float]:
-    """Drop the assembly cell's first awaited effect: the time from its failure to the next
-    plan answer, in wall-clock seconds (virtual time, plans inline)."""
+def replan_latency(effect: str = "operator.hand_b2") -> dict[str, float]:
+    """Drop one of the assembly cell's effects (the operator's bolt 2, which the robot can
+    tighten instead): the wall-clock time from its failure to the next plan found (virtual
+    time, plans inline, so the time is the engine's work and nothing else)."""
     model = guarded(load_model(ASSEMBLY))
-    first = _first_awaited_effect(model)
-    script = load_faults_text(f"faults:\n  - {{at: 0s, drop: {first}}}\n", model)
-    engine = engine_for(model, [DiscretePlant(model, script)], inline=True)
+    script = load_faults_text(f"faults:\n  - {{at: 0s, drop: {effect}}}\n", model)
+    plant = DiscretePlant(model, script)
+    engine = engine_for(model, [plant], inline=True)
+    engine.bus.listen(plant.follow(lambda: engine.runner.state))
     failed_at: list[float] = []
-    answered: list[tuple[float, str]] = []
+    answers: list[tuple[float, str]] = []
 
     def watch(event: ev.Event) -> None:
         if isinstance(event, ev.EffectFailed) and not failed_at:
             failed_at.append(time.perf_counter())
-        elif failed_at and not answered and isinstance(event, ev.PlanFound | ev.PlanFailed):
-            answered.append((time.perf_counter(), event.kind))
+        elif failed_at and isinstance(event, ev.PlanFound | ev.PlanFailed):
+            answers.append((time.perf_counter(), event.kind))
 
     engine.bus.listen(watch)
 
     async def main() -> None:
-        await engine.run(until=120.0)
+        await engine.run(until=600.0)
 
     loop = virtual_event_loop()
     with asyncio.Runner(loop_factory=lambda: loop) as runner:
         runner.run(main())
-    if not failed_at or not answered:
-        return {"effect": 0.0}
+    found = [a for a in answers if a[1] == "plan_found"]
+    if not failed_at or not found:
+        raise RuntimeError(f"no plan after {effect} failed: {answers}")
     return {
-        "seconds": answered[0][0] - failed_at[0],
-        "found": float(answered[0][1] == "plan_found"),
+        "to the first answer": answers[0][0] - failed_at[0],
+        "to the first plan found": found[0][0] - failed_at[0],
+        "answers before it": float(answers.index(found[0])),
     }
-
-
-def _first_awaited_effect(model: Model) -> str:
-    engine = engine_for(model, [DiscretePlant(model)], inline=True)
-    found: list[str] = []
-
-    def watch(event: ev.Event) -> None:
-        if isinstance(event, ev.PlanFound) and event.role == "transitions" and not found:
-            effects = {t.name for t in model.all_transitions if t.kind.value == "effect"}
-            found.extend(s for s in event.steps if s in effects)
-
-    engine.bus.listen(watch)
-
-    async def main() -> None:
-        await engine.run(until=0.5)
-
-    loop = virtual_event_loop()
-    with asyncio.Runner(loop_factory=lambda: loop) as runner:
-        runner.run(main())
-    return found[0]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -298,11 +283,11 @@ def main(argv: list[str] | None = None) -> int:
             f"| loop lag while planning the {cell} bolt cell ({ms(lag['plan seconds'])} ms"
             f" plan): worst / median | {ms(lag['worst lag'])} / {ms(lag['median lag'])} ms |"
         )
-    if "seconds" in report["replan"]:
-        print(
-            f"| effect timeout → next plan answer (assembly cell) | "
-            f"{ms(report['replan']['seconds'])} ms |"
-        )
+    replan = report["replan"]
+    print(
+        "| effect timeout → first plan answer / first plan found (assembly cell) | "
+        f"{ms(replan['to the first answer'])} / {ms(replan['to the first plan found'])} ms |"
+    )
     return 0
 
 

@@ -301,10 +301,11 @@ class Engine:
         try:
             await self._start_up()
             tasks = [
-                asyncio.create_task(self._warm_up_in_background(), name="seqplan-warm-up"),
                 asyncio.create_task(self._planning_loop(), name="seqplan-planning"),
                 asyncio.create_task(self._recheck_loop(), name="seqplan-recheck"),
             ]
+            if not self._inline:  # inline, it would only hold up the first plans
+                tasks.append(asyncio.create_task(self._warm_up_in_background(), name="warm-up"))
             for task in tasks:
                 task.add_done_callback(self._task_ended)
             end_reason = await self._main_loop(until)
