@@ -16,12 +16,13 @@ import itertools
 import operator
 import threading
 import time
-from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 
 from pysat.card import CardEnc, EncType
 from pysat.solvers import Solver
 
+from seqplan.backends.sat.gates import Gates
 from seqplan.domains import BoolDomain, Domain, Value
 from seqplan.expr import ARITH_OPS, Binary, Const, Expr, Not, Var, variables_of
 from seqplan.model import TransitionKind
@@ -42,7 +43,7 @@ _ORDER: dict[str, Callable[[int, int], bool]] = {
 }
 
 
-class Unrolling:
+class Unrolling(Gates):
     """States 0..n and the steps between them, as clauses on one incremental solver."""
 
     def __init__(
@@ -132,14 +133,6 @@ class Unrolling:
 
     # literals and gates ------------------------------------------------------------------
 
-    def _new(self) -> int:
-        self.top += 1
-        return self.top
-
-    def _add(self, clause: list[int]) -> None:
-        self.solver.add_clause(clause)
-        self.clauses += 1
-
     def lit(self, name: str, value: Value, i: int) -> int:
         """The literal `name == value` in state i."""
         domain = self.system.domains[name]
@@ -153,28 +146,6 @@ class Unrolling:
     def act(self, name: str, i: int) -> int:
         """The literal "transition `name` is taken in step i" (from state i to i+1)."""
         return self._acts[(name, i)]
-
-    def _and(self, lits: Iterable[int]) -> int:
-        items = sorted(set(lits))
-        if -self.true in items or any(-x in items for x in items):
-            return -self.true
-        items = [x for x in items if x != self.true]
-        if not items:
-            return self.true
-        if len(items) == 1:
-            return items[0]
-        key = ("and", *items)
-        gate = self._gates.get(key)
-        if gate is None:
-            gate = self._new()
-            for x in items:
-                self._add([-gate, x])
-            self._add([gate, *(-x for x in items)])
-            self._gates[key] = gate
-        return gate
-
-    def _or(self, lits: Iterable[int]) -> int:
-        return -self._and(-x for x in lits)
 
     def _iff(self, a: int, b: int) -> int:
         return self._or([self._and([a, b]), self._and([-a, -b])])

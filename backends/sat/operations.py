@@ -24,13 +24,15 @@ import itertools
 import operator
 import threading
 import time
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from pysat.card import CardEnc, EncType
 from pysat.solvers import Solver
 
 from seqplan.backends.sat.encoding import SLICE
+from seqplan.backends.sat.gates import Gates
+from seqplan.backends.sat.planner import goal_literals
 from seqplan.domains import BoolDomain, Domain, Value
 from seqplan.expr import ARITH_OPS, Action, Binary, Const, Expr, Not, Var
 from seqplan.model import INTENTION_STATES, Model, Operation
@@ -72,7 +74,7 @@ class _Move:
     """The index of the variant a completion applies."""
 
 
-class OperationUnrolling:
+class OperationUnrolling(Gates):
     """States 0..n of the operation level and the steps between them, on one solver."""
 
     def __init__(self, model: Model, solver: str = "glucose4") -> None:
@@ -119,7 +121,7 @@ class OperationUnrolling:
         self._done: dict[tuple[str, int], int] = {}
         self._acts: dict[tuple[int, int], int] = {}
         self._noops: list[int] = []
-        self._gates: dict[tuple[int, ...], int] = {}
+        self._gates: dict[tuple[object, ...], int] = {}
         self._exprs: dict[tuple[Expr, int], int] = {}
         self._goals: dict[tuple[Expr, int], int] = {}
         self.states = 0
@@ -128,14 +130,6 @@ class OperationUnrolling:
         self.ensure(0)
 
     # literals and gates -------------------------------------------------------------------
-
-    def _new(self) -> int:
-        self.top += 1
-        return self.top
-
-    def _add(self, clause: list[int]) -> None:
-        self.solver.add_clause(clause)
-        self.clauses += 1
 
     def lit(self, name: str, value: Value, t: int) -> int:
         """The literal `name == value` in state t."""
@@ -154,27 +148,6 @@ class OperationUnrolling:
     def act(self, move: int, t: int) -> int:
         """Move number `move` is step t (from state t to t + 1)."""
         return self._acts[(move, t)]
-
-    def _and(self, lits: Iterable[int]) -> int:
-        items = sorted(set(lits))
-        if -self.true in items or any(-x in items for x in items):
-            return -self.true
-        items = [x for x in items if x != self.true]
-        if not items:
-            return self.true
-        if len(items) == 1:
-            return items[0]
-        key = tuple(items)
-        gate = self._gates.get(key)
-        if gate is None:
-            gate = self._gates[key] = self._new()
-            for x in items:
-                self._add([-gate, x])
-            self._add([gate, *(-x for x in items)])
-        return gate
-
-    def _or(self, lits: Iterable[int]) -> int:
-        return -self._and(-x for x in lits)
 
     # expressions --------------------------------------------------------------------------
 
@@ -546,7 +519,7 @@ class SatOperationPlanner:
                 PlanStatus.FOUND, OperationPlan((), ()), time.monotonic() - started
             )
         for goal in problem.goals.values():
-            for variable, value, text in _goal_literals(goal):
+            for variable, value, text in goal_literals(goal):
                 if problem.decisions[variable] == value or self._can_write(
                     problem, variable, value
                 ):
@@ -568,18 +541,3 @@ class SatOperationPlanner:
                         continue
                     return True
         return False
-
-
-def _goal_literals(goal: Expr) -> list[tuple[str, Value, str]]:
-    """The conjuncts of a goal that fix one variable to one value: (variable, value, text)."""
-    if isinstance(goal, Binary) and goal.op == "&&":
-        return _goal_literals(goal.left) + _goal_literals(goal.right)
-    if isinstance(goal, Var):
-        return [(goal.name, True, goal.name)]
-    if isinstance(goal, Not) and isinstance(goal.operand, Var):
-        return [(goal.operand.name, False, f"!{goal.operand.name}")]
-    if isinstance(goal, Binary) and goal.op == "==":
-        for var, const in ((goal.left, goal.right), (goal.right, goal.left)):
-            if isinstance(var, Var) and isinstance(const, Const):
-                return [(var.name, const.value, f"{var.name} == {const.value}")]
-    return []

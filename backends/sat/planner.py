@@ -239,7 +239,7 @@ class SatPlanner:
         for choice in problem.completion_choices:
             if all(n not in self.system.by_name or n in problem.disabled for n in choice):
                 return f"one of {', '.join(sorted(choice))} must fire but all are switched off"
-        for variable, value, text in _goal_literals(problem.goal):
+        for variable, value, text in goal_literals(problem.goal):
             if problem.initial.get(variable) == value:
                 continue
             if variable in problem.frozen:
@@ -264,10 +264,10 @@ class SatPlanner:
         return False
 
 
-def _goal_literals(goal: Expr) -> list[tuple[str, Value, str]]:
+def goal_literals(goal: Expr) -> list[tuple[str, Value, str]]:
     """The conjuncts of a goal that fix one variable to one value: (variable, value, text)."""
     if isinstance(goal, Binary) and goal.op == "&&":
-        return _goal_literals(goal.left) + _goal_literals(goal.right)
+        return goal_literals(goal.left) + goal_literals(goal.right)
     if isinstance(goal, Var):
         return [(goal.name, True, goal.name)]
     if isinstance(goal, Not) and isinstance(goal.operand, Var):
