@@ -179,6 +179,7 @@ class Engine:
         self.plans: list[PlanRecord] = []
         self.errors: list[str] = []
         self._plan_numbers = itertools.count(1)
+        self._request_times: dict[int, float] = {}
         self._updates: dict[str, Value] = {}
         self._last_seen: dict[str, float] = {}
         self.unavailable: set[str] = set()
@@ -921,40 +922,29 @@ class Engine:
         self, role: str, problem: OperationProblem, reason: str, subject: str
     ) -> OperationResult | None:
         planner = self._operation_planner(role)
-        number = next(self._plan_numbers)
-        self._publish(ev.PlanRequested, plan=number, role=role, reason=reason, subject=subject)
-        started = self.now()
+        number = self._requested(role, reason, subject)
         result = await self._cancellable(lambda token: planner.plan(problem, token))
-        if result is None:
-            return None
-        length = 0 if result.plan is None else len(result.plan.steps)
-        self._record(number, role, reason, subject, result.status, length, result.seconds, started)
-        if result.status is PlanStatus.FOUND and result.plan is not None:
-            steps = tuple(
-                f"{s.kind.value} {s.operation}" + (f" ({s.variant})" if s.variant else "")
-                for s in result.plan.steps
+        if result is not None:
+            steps = (
+                ()
+                if result.plan is None
+                else tuple(
+                    f"{s.kind.value} {s.operation}" + (f" ({s.variant})" if s.variant else "")
+                    for s in result.plan.steps
+                )
             )
-            self._publish(
-                ev.PlanFound,
-                plan=number,
-                role=role,
-                reason=reason,
-                subject=subject,
-                mode="operations",
-                length=length,
-                seconds=result.seconds,
-                steps=steps,
-            )
-        else:
-            self._publish(
-                ev.PlanFailed,
-                plan=number,
-                role=role,
-                reason=reason,
-                subject=subject,
-                status=result.status.value,
-                why=result.reason,
-                seconds=result.seconds,
+            found = result.plan is not None
+            self._answered(
+                number,
+                role,
+                reason,
+                subject,
+                result.status,
+                found,
+                "operations",
+                steps,
+                result.seconds,
+                result.reason,
             )
         return result
 
@@ -1078,41 +1068,59 @@ class Engine:
         self, role: str, problem: PlanningProblem, reason: str, subject: str
     ) -> PlanResult | None:
         planner = self._transition_planner(role)
-        number = next(self._plan_numbers)
-        self._publish(ev.PlanRequested, plan=number, role=role, reason=reason, subject=subject)
-        started = self.now()
+        number = self._requested(role, reason, subject)
         result = await self._cancellable(lambda token: planner.plan(problem, token))
-        if result is None:
-            return None
-        plan = result.plan
-        length = 0 if plan is None else len(plan.steps)
-        self._record(
-            number, role, reason, subject, result.status, length, result.stats.seconds, started
-        )
-        if result.status is PlanStatus.FOUND and plan is not None:
-            self._publish(
-                ev.PlanFound,
-                plan=number,
-                role=role,
-                reason=reason,
-                subject=subject,
-                mode=result.stats.mode.value,
-                length=length,
-                seconds=result.stats.seconds,
-                steps=plan.transitions,
-            )
-        else:
-            self._publish(
-                ev.PlanFailed,
-                plan=number,
-                role=role,
-                reason=reason,
-                subject=subject,
-                status=result.status.value,
-                why=result.reason,
-                seconds=result.stats.seconds,
+        if result is not None:
+            steps = () if result.plan is None else result.plan.transitions
+            self._answered(
+                number,
+                role,
+                reason,
+                subject,
+                result.status,
+                result.plan is not None,
+                result.stats.mode.value,
+                steps,
+                result.stats.seconds,
+                result.reason,
             )
         return result
+
+    def _requested(self, role: str, reason: str, subject: str) -> int:
+        number = next(self._plan_numbers)
+        self._request_times[number] = self.now()
+        self._publish(ev.PlanRequested, plan=number, role=role, reason=reason, subject=subject)
+        return number
+
+    def _answered(
+        self,
+        number: int,
+        role: str,
+        reason: str,
+        subject: str,
+        status: PlanStatus,
+        has_plan: bool,
+        mode: str,
+        steps: tuple[str, ...],
+        seconds: float,
+        why: str,
+    ) -> None:
+        """Record a planning call's answer for the summary and publish it."""
+        at = self._request_times.pop(number, self.now())
+        self.plans.append(
+            PlanRecord(number, role, reason, subject, status.value, len(steps), seconds, at)
+        )
+        common = {
+            "plan": number,
+            "role": role,
+            "reason": reason,
+            "subject": subject,
+            "seconds": seconds,
+        }
+        if status is PlanStatus.FOUND and has_plan:
+            self._publish(ev.PlanFound, mode=mode, length=len(steps), steps=steps, **common)
+        else:
+            self._publish(ev.PlanFailed, status=status.value, why=why, **common)
 
     async def _cancellable(self, call: Callable[[CancelToken], R]) -> R | None:
         """Run a planning call; None when a newer request superseded it (it was cancelled
@@ -1183,21 +1191,6 @@ class Engine:
             self._tokens.discard(token)
 
     # small things ------------------------------------------------------------------------
-
-    def _record(
-        self,
-        number: int,
-        role: str,
-        reason: str,
-        subject: str,
-        status: PlanStatus,
-        length: int,
-        seconds: float,
-        at: float,
-    ) -> None:
-        self.plans.append(
-            PlanRecord(number, role, reason, subject, status.value, length, seconds, at)
-        )
 
     def _error(self, message: str, subject: str) -> None:
         self.errors.append(message)

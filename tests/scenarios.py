@@ -13,8 +13,6 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 from seqplan.backends.guards import guarded
-from seqplan.backends.sat import SatPlanner
-from seqplan.backends.sat.operations import SatOperationPlanner
 from seqplan.domains import Value
 from seqplan.loader import load_model, load_model_text
 from seqplan.model import Model
@@ -24,6 +22,7 @@ from seqplan.runtime.discrete_plant import DiscretePlant
 from seqplan.runtime.engine import Engine, Summary
 from seqplan.runtime.faults import load_faults_text
 from seqplan.system import System
+from seqplan.tui.run import build_engine
 
 Action = Callable[[Engine], object]
 
@@ -82,15 +81,7 @@ def run_scenario(
     times (`actions`), in virtual time."""
     model = guarded(model)
     script = load_faults_text(faults, model, "<faults>") if faults else None
-    plant = DiscretePlant(model, script, seed=seed)
-    engine = Engine(
-        model,
-        transition_planner=SatPlanner,
-        operation_planner=SatOperationPlanner,
-        drivers=[plant],
-        inline_planning=True,
-    )
-    engine.bus.listen(plant.follow(lambda: engine.runner.state))
+    engine, plant = build_engine(model, (), script, seed=seed, virtual=True)
     recorded: list[ev.Event] = []
     system = System(model)
     states: list[Mapping[str, Value]] = []

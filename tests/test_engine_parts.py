@@ -12,19 +12,16 @@ from model_strategies import GeneratedModel, models
 from seqplan import load_model, load_model_text
 from seqplan.adhoc import with_goal_intention
 from seqplan.backends.guards import guarded
-from seqplan.backends.sat import SatPlanner
-from seqplan.backends.sat.operations import SatOperationPlanner
 from seqplan.domains import Value
 from seqplan.model import TransitionKind
 from seqplan.planning import Plan, PlanStep, dependencies
 from seqplan.runtime import events as ev
 from seqplan.runtime.clock import virtual_event_loop
-from seqplan.runtime.discrete_plant import DiscretePlant
-from seqplan.runtime.engine import Engine
 from seqplan.runtime.quiet import quiet_goal
 from seqplan.runtime.runner_state import initial_runner_state, start_plan
 from seqplan.runtime.tick import tick
 from seqplan.system import System, compile_expr
+from seqplan.tui.run import build_engine
 
 
 def _states(system: System, limit: int = 400) -> list[dict[str, Value]]:
@@ -125,15 +122,7 @@ def test_a_background_task_that_fails_ends_the_run_with_its_error() -> None:
     """A bug (here: a listener that raises inside the planning task) must not leave the run
     waiting for plans that never come; the drivers are still told the controller goes."""
     model, name = with_goal_intention(load_model("examples/conveyor.yaml"), "product == s2")
-    model = guarded(model)
-    plant = DiscretePlant(model)
-    engine = Engine(
-        model,
-        transition_planner=SatPlanner,
-        operation_planner=SatOperationPlanner,
-        drivers=[plant],
-        inline_planning=True,
-    )
+    engine, plant = build_engine(guarded(model), (), None, seed=0, virtual=True)
     engine.start_intention(name)
 
     def listener(event: ev.Event) -> None:

@@ -94,8 +94,10 @@ def prepare(model: Model, options: RunOptions) -> tuple[Model, list[str], FaultS
 
 
 def build_engine(
-    model: Model, names: Sequence[str], script: FaultScript, *, seed: int, virtual: bool
+    model: Model, names: Sequence[str], script: FaultScript | None, *, seed: int, virtual: bool
 ) -> tuple[Engine, DiscretePlant]:
+    """An engine on the SAT planners driving the discrete plant, which follows its memory;
+    the intentions `names` started (attach listeners first to see them start)."""
     plant = DiscretePlant(model, script, seed=seed)
     engine = Engine(
         model,
