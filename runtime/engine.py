@@ -396,20 +396,22 @@ class Engine:
         self._operation_planner("recheck")
 
     def _transition_planner(self, role: str) -> Planner:
-        with self._locks[f"transitions:{role}"]:
-            planner = self._planners.get(role)
-            if planner is None:
-                planner = self._planners[role] = self._transition_factory(self.model)
-                planner.prepare()
-            return planner
+        return _built(
+            self._planners,
+            role,
+            self._transition_factory,
+            self.model,
+            self._locks[f"transitions:{role}"],
+        )
 
     def _operation_planner(self, role: str) -> OperationPlanner:
-        with self._locks[f"operations:{role}"]:
-            planner = self._op_planners.get(role)
-            if planner is None:
-                planner = self._op_planners[role] = self._operation_factory(self.model)
-                planner.prepare()
-            return planner
+        return _built(
+            self._op_planners,
+            role,
+            self._operation_factory,
+            self.model,
+            self._locks[f"operations:{role}"],
+        )
 
     async def _main_loop(self, until: float | None) -> str:
         assert self._wake is not None
@@ -1205,3 +1207,22 @@ class Engine:
     def _wakeup(self) -> None:
         if self._wake is not None:
             self._wake.set()
+
+
+P = TypeVar("P", Planner, OperationPlanner)
+
+
+def _built(
+    cache: dict[str, P],
+    role: str,
+    factory: Callable[[Model], P],
+    model: Model,
+    lock: threading.Lock,
+) -> P:
+    """The role's planner, built and prepared by whichever thread needs it first."""
+    with lock:
+        planner = cache.get(role)
+        if planner is None:
+            planner = cache[role] = factory(model)
+            planner.prepare()
+        return planner

@@ -26,6 +26,28 @@ from seqplan.tui.run import build_engine
 
 Action = Callable[[Engine], object]
 
+PRESS = """
+model: out_of_order
+resources:
+  press:
+    goal: {on: bool = false}
+    measured: {x: bool = false, y: bool = false}
+    controlled: {start: "!on / on := true", stop: "on / on := false"}
+    effects:
+      first: {do: "on && !x / x := true", timeout: 5s}
+      second: {do: "on && !y / y := true", timeout: 5s}
+    specs:
+      together: "!(x && !y && !on) && !(y && !x && !on)"
+decisions:
+  done: bool = false
+operations:
+  press_it: {pre: "!done", goal: "press.x && press.y", effects: "done := true"}
+intentions:
+  go: {goal: "done", start: true}
+"""
+"""A press with two effects that the plan orders through a specification (each of `x` and
+`y` alone is allowed only while it runs), so the world can take them in the other order."""
+
 
 @dataclass
 class Scenario:

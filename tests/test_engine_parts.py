@@ -8,6 +8,7 @@ import itertools
 import pytest
 from hypothesis import HealthCheck, given, settings
 from model_strategies import GeneratedModel, models
+from scenarios import PRESS
 
 from seqplan import load_model, load_model_text
 from seqplan.adhoc import with_goal_intention
@@ -74,21 +75,6 @@ async def test_a_lagging_subscriber_gets_merged_state_changes_and_a_drop_count()
     assert isinstance(got[0], ev.EventsDropped) and got[0].count == 3
     assert isinstance(got[1], ev.StateChanged) and dict(got[1].changes) == {"a": 1, "b": 2}
     assert [e.effect for e in got[2:] if isinstance(e, ev.EffectFailed)] == ["e0", "e1"]
-
-
-PRESS = """
-model: press
-resources:
-  press:
-    goal: {on: bool = false}
-    measured: {x: bool = false, y: bool = false}
-    controlled: {start: "!on / on := true", stop: "on / on := false"}
-    effects:
-      first: {do: "on && !x / x := true", timeout: 5s}
-      second: {do: "on && !y / y := true", timeout: 5s}
-    specs:
-      together: "!(x && !y && !on) && !(y && !x && !on)"
-"""
 
 
 def test_an_effect_that_happens_early_is_matched_to_its_pending_step_and_flagged() -> None:

@@ -6,7 +6,7 @@ was violated in any state the controller passed through (`Scenario.violations`).
 
 from __future__ import annotations
 
-from scenarios import model_from, run_scenario
+from scenarios import PRESS, model_from, run_scenario
 
 from seqplan.adhoc import with_goal_intention
 from seqplan.runtime import events as ev
@@ -184,33 +184,12 @@ def test_the_operator_does_work_out_of_sequence_and_the_controller_keeps_in_step
     assert not run.violations
 
 
-OUT_OF_ORDER = """
-model: out_of_order
-resources:
-  press:
-    goal: {on: bool = false}
-    measured: {x: bool = false, y: bool = false}
-    controlled: {start: "!on / on := true", stop: "on / on := false"}
-    effects:
-      first: {do: "on && !x / x := true", timeout: 5s}
-      second: {do: "on && !y / y := true", timeout: 5s}
-    specs:
-      together: "!(x && !y && !on) && !(y && !x && !on)"
-decisions:
-  done: bool = false
-operations:
-  press_it: {pre: "!done", goal: "press.x && press.y", effects: "done := true"}
-intentions:
-  go: {goal: "done", start: true}
-"""
-
-
 def test_effects_in_another_order_than_planned_are_no_failure() -> None:
     """The plan awaits `first` then `second` (they depend on each other through the
     specification); the world does `second` first: no failure and no replan, since the
     rest of the plan still reaches the goal."""
     run = run_scenario(
-        model_from(OUT_OF_ORDER), faults="delays: {effects: {press.first: 2s, press.second: 1s}}"
+        model_from(PRESS), faults="delays: {effects: {press.first: 2s, press.second: 1s}}"
     )
     plans = [
         e for e in run.of(ev.PlanFound) if isinstance(e, ev.PlanFound) and e.role == "transitions"
