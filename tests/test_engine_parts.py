@@ -84,7 +84,7 @@ def test_an_effect_that_happens_early_is_matched_to_its_pending_step_and_flagged
     reports it off plan for the caller to check the rest."""
     system = System(load_model_text(PRESS))
     state = system.model.initial_state()
-    names = ["press.start", "press.first", "press.second"]
+    names = ["press.start", "press.first", "press.second", "op.press_it"]
     steps, current = [], dict(state)
     for name in names:
         current = next(system.successors(system.by_name[name], current))
