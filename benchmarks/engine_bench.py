@@ -204,7 +204,7 @@ def loop_lag(robots: int, bolts: int) -> dict[str, float]:
     async def main() -> None:
         tick = asyncio.create_task(ticker())
         run = asyncio.create_task(engine.run(until=600.0))
-        while not plan_seconds:
+        while not plan_seconds and not run.done():
             await asyncio.sleep(0.01)
         engine.request_stop("benchmark done")
         await run

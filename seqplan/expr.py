@@ -45,14 +45,26 @@ class Name:
     span: Span | None = field(default=None, compare=False, repr=False)
 
 
-def _cached_hash(node: object, key: tuple[object, ...]) -> int:
-    """A tree node's hash, computed once: encoders key their caches by whole expressions,
-    and a dataclass's own hash walks the whole tree on every lookup."""
+def _cached_hash(node: Not | Binary) -> int:
+    """A tree node's hash, computed once and without recursion: encoders key their caches by
+    whole expressions (a dataclass's own hash walks the whole tree on every lookup), and a
+    guard extracted from many specifications can be a chain thousands of operators long."""
     found: int | None = node.__dict__.get("_hash")
-    if found is None:
-        found = hash(key)
-        object.__setattr__(node, "_hash", found)
-    return found
+    if found is not None:
+        return found
+    stack: list[Not | Binary] = [node]
+    while stack:
+        top = stack[-1]
+        children = (top.operand,) if isinstance(top, Not) else (top.left, top.right)
+        pending = [c for c in children if isinstance(c, Not | Binary) and "_hash" not in c.__dict__]
+        if pending:
+            stack.extend(pending)
+            continue
+        stack.pop()
+        key = ("!", top.operand) if isinstance(top, Not) else (top.op, top.left, top.right)
+        object.__setattr__(top, "_hash", hash(key))  # the children's hashes are cached now
+    cached: int = node.__dict__["_hash"]
+    return cached
 
 
 @dataclass(frozen=True)
@@ -61,7 +73,7 @@ class Not:
     span: Span | None = field(default=None, compare=False, repr=False)
 
     def __hash__(self) -> int:
-        return _cached_hash(self, ("!", self.operand))
+        return _cached_hash(self)
 
 
 @dataclass(frozen=True)
@@ -74,7 +86,7 @@ class Binary:
     span: Span | None = field(default=None, compare=False, repr=False)
 
     def __hash__(self) -> int:
-        return _cached_hash(self, (self.op, self.left, self.right))
+        return _cached_hash(self)
 
 
 Expr = Const | Var | Name | Not | Binary

@@ -359,3 +359,18 @@ def test_python_api_controller_lost_errors_point_at_the_call() -> None:
     assert all(e.location is not None and e.location.line == line for e in errors)
     assert "value '3' is not in the domain bool of r.run" in errors[0].message
     assert "r.seen is a measured variable" in errors[1].message
+
+
+def test_a_very_long_expression_hashes_without_recursion_and_consistently_with_equality() -> None:
+    """Guards extracted from many specifications are long chains; the encoders key their
+    caches by whole expressions."""
+    from seqplan.expr import Binary, Not, Var
+
+    chain: Binary | Var = Var("x")
+    for i in range(20_000):
+        chain = Binary("||", chain, Not(Var(f"y{i % 3}")))
+    assert hash(chain) == hash(chain)
+    left = Binary("&&", Var("x"), Not(Var("y")))
+    right = Binary("&&", Var("x", (0, 1)), Not(Var("y", (5, 6))))
+    assert left == right and hash(left) == hash(right)
+    assert hash(Binary("&&", Var("x"), Var("y"))) != hash(Binary("||", Var("x"), Var("y")))
