@@ -180,18 +180,25 @@ def reaction_latency(changes: int) -> dict[str, float]:
 
 
 def loop_lag(robots: int, bolts: int) -> dict[str, float]:
-    """Plan a bolt cell's goal in a worker thread while a ticker measures the loop."""
+    """Plan a bolt cell's goal in a worker thread while a ticker measures the loop, from the
+    request of the first transition plan to its answer (what the engine does on the loop
+    before and after, such as stopping, is not counted)."""
     cell, goal = bolt_cell(robots, bolts)
     model, name = with_goal_intention(cell, goal)
     model = guarded(model)
     engine = engine_for(model, [DiscretePlant(model)], inline=False)
     engine.start_intention(name)
-    lags: list[float] = []
+    lags: list[tuple[float, float]] = []
+    window: list[float] = []
     plan_seconds: list[float] = []
 
     def on_plan(event: ev.Event) -> None:
-        if isinstance(event, ev.PlanFound | ev.PlanFailed) and event.role == "transitions":
-            plan_seconds.append(event.seconds)
+        if isinstance(event, ev.PlanRequested) and event.role == "transitions" and not window:
+            window.append(time.perf_counter())
+        answer = isinstance(event, ev.PlanFound | ev.PlanFailed)
+        if answer and getattr(event, "role", "") == "transitions" and len(window) == 1:
+            window.append(time.perf_counter())
+            plan_seconds.append(getattr(event, "seconds", 0.0))
 
     engine.bus.listen(on_plan)
 
@@ -199,7 +206,7 @@ def loop_lag(robots: int, bolts: int) -> dict[str, float]:
         while True:
             before = time.perf_counter()
             await asyncio.sleep(0.001)
-            lags.append(time.perf_counter() - before - 0.001)
+            lags.append((before, time.perf_counter() - before - 0.001))
 
     async def main() -> None:
         tick = asyncio.create_task(ticker())
@@ -211,12 +218,13 @@ def loop_lag(robots: int, bolts: int) -> dict[str, float]:
         tick.cancel()
 
     asyncio.run(main())
+    during = [lag for at, lag in lags if window[0] <= at <= window[1]]
     return {
         "cell": float(robots * 100 + bolts),
         "plan seconds": plan_seconds[0],
-        "worst lag": max(lags),
-        "median lag": statistics.median(lags),
-        "ticks": float(len(lags)),
+        "worst lag": max(during),
+        "median lag": statistics.median(during),
+        "ticks": float(len(during)),
     }
 
 

@@ -305,8 +305,6 @@ class Engine:
                 asyncio.create_task(self._planning_loop(), name="seqplan-planning"),
                 asyncio.create_task(self._recheck_loop(), name="seqplan-recheck"),
             ]
-            if not self._inline:  # inline, it would only hold up the first plans
-                tasks.append(asyncio.create_task(self._warm_up_in_background(), name="warm-up"))
             for task in tasks:
                 task.add_done_callback(self._task_ended)
             end_reason = await self._main_loop(until)
@@ -382,18 +380,12 @@ class Engine:
         self._update_intentions()
 
     def _build_planners(self) -> None:
-        """The planners the first plans need, encoders built (SEMANTICS: at start-up, not on
-        the first request); the other roles' are built by `_warm_up` in the background."""
+        """The planners the first plans need, encoders built (at start-up, not on the first
+        request). The other roles' are built on their first use, in their worker thread:
+        building them beside the first plans measurably held up the event loop (the solver
+        library holds the interpreter while it sets up) and slowed those plans threefold."""
         self._transition_planner("transitions")
         self._operation_planner("operations")
-
-    async def _warm_up_in_background(self) -> None:
-        await self._in_thread(self._warm_up)
-
-    def _warm_up(self) -> None:
-        for role in ROLES:
-            self._transition_planner(role)
-        self._operation_planner("recheck")
 
     def _transition_planner(self, role: str) -> Planner:
         return _built(
