@@ -51,6 +51,9 @@ R = TypeVar("R")
 TransitionPlannerFactory = Callable[[Model], Planner]
 OperationPlannerFactory = Callable[[Model], OperationPlanner]
 
+STORM = 20
+"""Plans invalidated at one instant before the engine stops asking (`_replan_storm`)."""
+
 ROLES = ("transitions", "alone", "recheck")
 """Transition-planning roles; each has a planner of its own (they may run at once)."""
 
@@ -203,6 +206,7 @@ class Engine:
         self._stopping: str | None = None
         self._crash: BaseException | None = None
         self._stuck_since: float | None = None
+        self._storm: tuple[float, int] = (-1.0, 0)
         self._last_heartbeat = -1e9
         self.start_up_seconds = 0.0
 
@@ -580,7 +584,25 @@ class Engine:
         ):
             what = ", ".join([*off_plan, *(u.variable for u in result.unexpected)])
             self._drop_plan()
+            if self._replan_storm():
+                return
             self._request("transitions", f"the plan no longer reaches its goal after {what}")
+
+    def _replan_storm(self) -> bool:
+        """More than `STORM` invalidated plans at one instant: new plans keep going wrong
+        the same way (a bug, or a model the planner and the runner read differently), so
+        stop asking until time moves on, and say so, instead of spinning on the spot."""
+        now = self.now()
+        if self._storm[0] != now:
+            self._storm = (now, 0)
+        self._storm = (now, self._storm[1] + 1)
+        if self._storm[1] == STORM:
+            self._error(
+                f"{STORM} plans in a row failed at {now:g} s as soon as they were followed; "
+                "waiting for the next recheck",
+                "",
+            )
+        return self._storm[1] >= STORM
 
     def _check_violations(self, result: TickResult) -> None:
         names = frozenset(s.name for s in result.violations)
@@ -1170,6 +1192,8 @@ class Engine:
                 recovered.append(run.label)
         if recovered:
             self._request("operations", "back from error: " + ", ".join(recovered))
+        elif self._active_operations() and self.runner.progress is None and not self._wanted():
+            self._request("transitions", "executing operations have no plan")
 
     async def _solve_quietly(self, role: str, problem: PlanningProblem) -> PlanResult:
         planner = self._transition_planner(role)

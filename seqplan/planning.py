@@ -170,14 +170,18 @@ def _step_failure(system: System, problem: PlanningProblem, state: State, step: 
 def dependencies(system: System, transitions: Sequence[str]) -> tuple[frozenset[int], ...]:
     """The partial order of SEMANTICS §9: step j waits for an earlier step i when i writes
     what j reads or writes, or reads what j writes; reads include the variables of every
-    specification the step's writes touch."""
+    specification the step's writes touch, and those of every automatic transition that
+    reads what the step writes (taking two such steps in the other order could enable an
+    automatic transition the plan never meets: it fires at once)."""
     spec_vars = system.spec_variables
+    automatic_reads = [reads_of(a.transition) for a in system.automatic]
     reads: list[frozenset[str]] = []
     writes: list[frozenset[str]] = []
     for name in transitions:
         t = system.by_name[name].transition
         written = t.writes
         touched = [v for v in spec_vars if v & written]
+        touched += [v for v in automatic_reads if v & written]
         reads.append(reads_of(t).union(*touched))
         writes.append(written)
     result = []

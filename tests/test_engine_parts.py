@@ -8,7 +8,7 @@ import itertools
 import pytest
 from hypothesis import HealthCheck, given, settings
 from model_strategies import GeneratedModel, models
-from scenarios import PRESS
+from scenarios import PRESS, run_scenario
 
 from seqplan import load_model, load_model_text
 from seqplan.adhoc import with_goal_intention
@@ -122,3 +122,44 @@ def test_a_background_task_that_fails_ends_the_run_with_its_error() -> None:
             runner.run(engine.run(until=60.0))
         assert loop.time() < 1.0
     assert plant.stopped_by_controller
+
+
+AUTOMATIC_BETWEEN = """
+model: automatic_between
+resources:
+  n:
+    measured: {a: "0..4 = 4"}
+    goal: {c: bool = true}
+    controlled:
+      t7: "m.b != 0 / m.b := ?"
+  m:
+    estimated: {b: "0..2 = 2"}
+    controlled:
+      t5: "n.c / n.c := false, m.b := m.b - 1"
+    automatic:
+      t1: "m.b == 1 && n.a != 0 / m.b := m.b + 1"
+    effects:
+      t4: {do: "n.a != 0 && !n.c / n.a := 0", timeout: 2s}
+decisions:
+  done: bool = false
+operations:
+  reach: {pre: "!done", goal: "n.a == 0 && m.b == 1 && !n.c", effects: "done := true"}
+intentions:
+  go: {goal: "done", start: true}
+"""
+
+
+def test_steps_that_an_automatic_transition_reads_across_keep_their_order() -> None:
+    """Found by the engine's property test: the plan awaits the effect t4 (n.a := 0), then
+    takes t7 (m.b := 1). They share no variable, but the automatic t1 reads both: taking t7
+    first enables t1, which fires at once and spoils the plan, again and again. t7 must wait
+    for t4."""
+    model = load_model_text(AUTOMATIC_BETWEEN)
+    system = System(model)
+    deps = dependencies(system, ["m.t5", "m.t4", "n.t7", "op.reach"])
+    assert 1 in deps[2]
+    run = run_scenario(model)
+    assert run.summary.ok
+    assert not [e for e in run.of(ev.Unexpected) if isinstance(e, ev.Unexpected)]
+    plans = [e for e in run.of(ev.PlanFound) if isinstance(e, ev.PlanFound)]
+    assert len(plans) == 2  # the operation plan and one transition plan
