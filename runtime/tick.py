@@ -79,9 +79,9 @@ def tick(
     cleared = [f.name for f in runner.failed if f.name in observed_names]
     failed, left = clear_left(effects, failed, seen.state)
     cleared.extend(left)
-    expiry = expire(
-        effects, seen.state, seen.in_progress, failed, runner.waiting, seen.progress, now
-    )
+    # an effect seen now is timed afresh if the plan waits for it again (its next step)
+    waiting = {n: t for n, t in runner.waiting.items() if n not in observed_names}
+    expiry = expire(effects, seen.state, seen.in_progress, failed, waiting, seen.progress, now)
 
     # 2 and 3. Automatic fixpoint; controlled steps the plan allows, each followed by 2.
     stepped = run_plan(system, seen.state, seen.progress, bound, disabled)
@@ -99,7 +99,7 @@ def tick(
     violations = tuple(system.violated_specs(stepped.state))
 
     waiting = timers(
-        effects, stepped.state, expiry.in_progress, failed, runner.waiting, stepped.progress, now
+        effects, stepped.state, expiry.in_progress, failed, waiting, stepped.progress, now
     )
     after = RunnerState(
         state=stepped.state,

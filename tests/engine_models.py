@@ -1,0 +1,246 @@
+"""Random runs for the engine's property test: a planner model, an intention, delays, a seed.
+
+The models are the planner's (`planning_models.planning_cases`), run from their initial state
+with the problem's goal as an intention: an ad-hoc one (`seqplan.adhoc.with_goal_intention`,
+so the engine plans the operation `reach_goal`), or, when the model has the operation `work`,
+sometimes the model intention `finish: done`, started by the model (`start: true`). The plant
+gets random effect delays (`delays: {default, jitter, effects}`) and a seed and, where asked,
+faults that make effects fail (`drop`, `delay` past the timeout).
+
+Also here, independent of the engine: whether the engine must bring a run to `done` (the
+brute-force oracle finds a plan for the engine's first transition problem, and the world is
+a deterministic reply to the controller), and the triggers of the engine bugs still known.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
+
+from hypothesis import reject
+from hypothesis import strategies as st
+from oracle import key_of, shortest_plan
+from planning_models import planning_cases
+
+from seqplan.adhoc import with_goal_intention
+from seqplan.backends.guards import guarded
+from seqplan.domains import Value
+from seqplan.errors import ModelErrors
+from seqplan.expr import TRUE, Var, format_expr
+from seqplan.model import Intention, Model, TransitionKind
+from seqplan.planning import PlanningProblem
+from seqplan.system import System
+
+MAX_REACHABLE = 4000
+"""Above this many reachable states a model is not classified (it is then never in part 3)."""
+
+State = dict[str, Value]
+
+
+@dataclass(frozen=True)
+class Delays:
+    """The fault script's `delays:` (seconds)."""
+
+    default: float
+    jitter: float
+    effects: Mapping[str, float] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class EngineCase:
+    model: Model
+    """The model with its intention, before guard extraction (`run_scenario` extracts)."""
+    intention: str
+    intents: tuple[str, ...]
+    """What `run_scenario` starts; empty when the model starts its intention itself."""
+    operation: str
+    """The operation the engine's first transition plan completes."""
+    goal: str
+    delays: Delays
+    faults: tuple[str, ...]
+    """Fault lines of the script, like `{at: 1s, drop: m.t3, for: 3s}`."""
+    seed: int
+
+    @property
+    def script(self) -> str:
+        """The fault script's text, for `run_scenario(faults=...)`."""
+        d = self.delays
+        text = f"delays: {{default: {_millis(d.default)}, jitter: {d.jitter}"
+        if d.effects:
+            each = ", ".join(f"{e}: {_millis(s)}" for e, s in d.effects.items())
+            text += f", effects: {{{each}}}"
+        text += "}\n"
+        if self.faults:
+            text += "faults:\n" + "".join(f"  - {f}\n" for f in self.faults)
+        return text
+
+    def describe(self) -> str:
+        """Enough to rerun the case by hand: the model in the project's YAML, the intention,
+        the fault script and the seed."""
+        from seqplan.writer import dump_model
+
+        return (
+            f"{dump_model(self.model)}\n# intention {self.intention} (goal {self.goal}, "
+            f"operation {self.operation}); seed {self.seed}; faults:\n{self.script}"
+        )
+
+
+def _millis(seconds: float) -> str:
+    return f"{round(seconds * 1000)}ms"
+
+
+@st.composite
+def delays(draw: st.DrawFn, effects: list[str]) -> Delays:
+    """From 50 ms to far beyond the timeouts (the plant caps each delay at 0.8 × timeout)."""
+    default = draw(st.sampled_from([0.05, 0.3, 0.9, 2.5, 7.0]))
+    jitter = draw(st.sampled_from([0.0, 0.3, 0.6, 0.95]))
+    each: dict[str, float] = {}
+    some: bool = draw(st.booleans())
+    if effects and some:
+        chosen: list[str] = draw(
+            st.lists(st.sampled_from(effects), min_size=1, max_size=2, unique=True)
+        )
+        for effect in chosen:
+            each[effect] = draw(st.sampled_from([0.01, 0.5, 1.2, 9.0]))
+    return Delays(default, jitter, each)
+
+
+@st.composite
+def failures(draw: st.DrawFn, effects: list[str]) -> tuple[str, ...]:
+    """Sometimes an effect dropped (for a while or for good) or delayed past its timeout."""
+    if not effects or not draw(st.booleans()):
+        return ()
+    found = []
+    for _ in range(draw(st.integers(1, 2))):
+        effect = draw(st.sampled_from(effects))
+        at = _millis(draw(st.sampled_from([0.0, 0.2, 1.0, 4.0])))
+        if draw(st.booleans()):
+            lasting = draw(st.sampled_from(["", ", for: 3s", ", for: 15s"]))
+            found.append(f"{{at: {at}, drop: {effect}{lasting}}}")
+        else:
+            found.append(f"{{at: {at}, delay: {effect}, by: 12s}}")
+    return tuple(found)
+
+
+def _forbidden_initially(model: Model) -> bool:
+    try:
+        guarded(model)
+    except ModelErrors:
+        return True
+    return False
+
+
+@st.composite
+def engine_cases(draw: st.DrawFn, *, with_failures: bool = False) -> EngineCase:
+    """A planner model with an intention for its goal. Models whose guard extraction fails
+    (a forbidden initial state) are drawn again, a few times, then rejected; so are, half
+    the time, models without a resource specification (only half the planner's have one)."""
+    want_spec = draw(st.booleans())
+    for attempt in range(8):
+        model, problem = draw(planning_cases())
+        if want_spec and not model.all_specs and attempt < 7:
+            continue
+        case = _with_intention(draw, model, problem)
+        if case is not None and not _forbidden_initially(case[0]):
+            break
+    else:
+        reject()
+    model, intention, intents, operation, goal = case
+    effects = [t.name for t in model.all_transitions if t.kind is TransitionKind.EFFECT]
+    chosen = draw(delays(effects))
+    faults = draw(failures(effects)) if with_failures else ()
+    seed = draw(st.integers(0, 2**16))
+    return EngineCase(model, intention, intents, operation, goal, chosen, faults, seed)
+
+
+def _with_intention(
+    draw: st.DrawFn, model: Model, problem: PlanningProblem
+) -> tuple[Model, str, tuple[str, ...], str, str] | None:
+    has_work = any(op.name == "work" for op in model.operations)
+    if has_work and (problem.goal == TRUE or draw(st.booleans())):
+        finish = Intention("finish", Var("done"), start=True)
+        return replace(model, intentions=(finish,)), "finish", (), "work", "done"
+    if problem.goal == TRUE:
+        return None
+    text = format_expr(problem.goal)
+    extended, name = with_goal_intention(model, text)
+    return extended, name, (name,), "reach_goal", text
+
+
+# when the engine must reach done -------------------------------------------------------------
+
+
+def first_problem(model: Model, operation: str) -> PlanningProblem:
+    """The engine's first transition problem, written from SEMANTICS §9 (not taken from the
+    engine): from the model's initial state, the operation completes, the decision variables
+    that no executing operation writes are frozen, within the model's step bound."""
+    op = next(o for o in model.operations if o.name == operation)
+    written = {a.target for v in op.variants for a in v.effects}
+    return PlanningProblem(
+        initial=model.initial_state(),
+        goal=TRUE,
+        completions=frozenset(t.name for t in op.transitions()),
+        frozen=frozenset(d.name for d in model.decisions) - written,
+        max_steps=model.defaults.max_steps,
+    )
+
+
+def oracle_finds_plan(model: Model, operation: str) -> bool:
+    """Breadth-first search (`oracle.shortest_plan`) finds a plan within the model's bound.
+    `model` is guarded: the engine takes no controlled step its extracted guard forbids."""
+    return shortest_plan(System(model), first_problem(model, operation)) is not None
+
+
+def reachable(system: System, start: State) -> list[State] | None:
+    """Every state the open loop reaches from `start` (`System.moves`: urgency, the
+    specifications, the extracted guards), or None above `MAX_REACHABLE` states."""
+    seen = {key_of(system, start)}
+    found = [start]
+    queue = deque([start])
+    while queue:
+        state = queue.popleft()
+        for _, after in system.moves(state):
+            key = key_of(system, after)
+            if key not in seen:
+                if len(seen) >= MAX_REACHABLE:
+                    return None
+                seen.add(key)
+                found.append(after)
+                queue.append(after)
+    return found
+
+
+def world_of(model: Model) -> tuple[System, list[State] | None]:
+    """`model` (guarded) as the plant runs it, and its reachable states."""
+    system = System(model, spontaneous=True)
+    return system, reachable(system, model.initial_state())
+
+
+def deterministic_world(system: System, states: list[State] | None) -> bool:
+    """The world has no choice to make: no effect has a free action `x := ?`, and in every
+    reachable state at most one effect is enabled. (The plant reads the controller's memory,
+    so the controller's own choices are no choice of the world's.)"""
+    if states is None:
+        return False
+    world = [t for t in system.transitions if t.kind is TransitionKind.EFFECT]
+    if any(t.free for t in world):
+        return False
+    return all(sum(1 for t in world if system.enabled(t, s)) <= 1 for s in states)
+
+
+# the triggers of the engine bugs still known (see test_engine_properties.py) -----------------
+
+
+def automatic_race(system: System, states: list[State] | None) -> tuple[str, str] | None:
+    """Bug 1's trigger: a reachable state where two automatic transitions are enabled and one
+    disables the other. A plan may fire either first (SEMANTICS §9, urgency, as the planners
+    and the oracle read it); the runner fires them in model order."""
+    for state in states or []:
+        enabled = [t for t in system.automatic if system.enabled(t, state)]
+        for a in enabled:
+            for after in system.successors(a, state):
+                for b in enabled:
+                    if b is not a and not system.enabled(b, after):
+                        return a.name, b.name
+    return None

@@ -1,0 +1,241 @@
+"""The engine's properties on random models (issue 9, item 7): the planner's random models
+(`planning_models.planning_cases`) run by the engine against the discrete plant, in virtual
+time, with random effect delays and seeds (`engine_models.engine_cases`).
+
+1. No state the controller passes through violates a resource specification, whatever the
+   delays, and also when effects are dropped or come too late.
+2. A run never hangs: it ends by itself or at `until` (virtual seconds), never spins at one
+   instant of virtual time, and ends with a reason; every intention is `done`, or `error`,
+   `waiting` or `cancelled` with a reason, and a run that ends stuck names what is stuck.
+3. It ends `done`, with no effect failed and no intention in error on the way, whenever the
+   brute-force oracle finds a plan for the engine's first transition problem and the world
+   is a deterministic reply to the controller: no free choice in effects and at most one
+   effect enabled in every reachable state, delays below the timeouts, no faults.
+
+One engine bug found by these properties is still open; part 3 leaves out the models that
+trigger it (`engine_models.automatic_race`), and its minimal example below is marked
+`xfail(strict=True)`: when it is fixed that test fails, and the exclusion must go. A second
+one (an effect awaited twice in a row was timed from its first wait) is fixed, and its
+example is an ordinary test now.
+"""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+from engine_models import (
+    EngineCase,
+    automatic_race,
+    deterministic_world,
+    engine_cases,
+    oracle_finds_plan,
+    world_of,
+)
+from hypothesis import HealthCheck, assume, event, given, note, settings
+from scenarios import Scenario, model_from, run_scenario
+
+from seqplan.adhoc import with_goal_intention
+from seqplan.backends.guards import guarded
+from seqplan.runtime import events as ev
+from seqplan.runtime.engine import Engine
+
+SAFE_UNTIL = 90.0
+"""Virtual seconds for parts 1 and 2: runs whose effects fail need a few recheck periods."""
+DONE_UNTIL = 150.0
+"""Virtual seconds for part 3: at most 30 steps of effects that take under 8 s each."""
+
+CHEAP = settings(
+    max_examples=120,
+    deadline=None,
+    derandomize=True,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+"""Parts 1 and 2: one run each."""
+EXPENSIVE = settings(CHEAP, max_examples=70, suppress_health_check=list(HealthCheck))
+"""Part 3, the expensive part: every state the model reaches explored, the oracle's search,
+then the run; about half the drawn cases qualify (`assume`)."""
+
+
+class Spinning(AssertionError):
+    """The engine went on and on without virtual time moving, or took far too long."""
+
+
+class Watchdog:
+    """Listens to a run's events: too many at one instant of virtual time, or too many, or
+    too long on the wall clock, is a hang. (In virtual time a hang does not reach `until`:
+    the clock only moves when nothing else is ready.)"""
+
+    PER_INSTANT = 2000
+    IN_ALL = 200_000
+    WALL_SECONDS = 30.0
+
+    def __init__(self) -> None:
+        self.deadline = time.monotonic() + self.WALL_SECONDS
+        self.instant = -1.0
+        self.here = 0
+        self.total = 0
+        self.tripped = False
+        self.last: list[str] = []
+
+    def attach(self, engine: Engine) -> None:
+        engine.bus.listen(self)
+
+    def __call__(self, event: ev.Event) -> None:
+        if self.tripped:
+            return
+        if event.at != self.instant:
+            self.instant, self.here = event.at, 0
+        self.here += 1
+        self.total += 1
+        self.last = [*self.last[-5:], repr(event)[:200]]
+        if (
+            self.here > self.PER_INSTANT
+            or self.total > self.IN_ALL
+            or time.monotonic() > self.deadline
+        ):
+            self.tripped = True
+            raise Spinning(
+                f"{self.here} events at {event.at} s, {self.total} in all; the last:\n"
+                + "\n".join(self.last)
+            )
+
+
+def run_case(case: EngineCase, until: float) -> Scenario:
+    note(case.describe())
+    dog = Watchdog()
+    return run_scenario(
+        case.model,
+        intents=case.intents,
+        faults=case.script,
+        seed=case.seed,
+        until=until,
+        actions=[(0.0, dog.attach)],
+    )
+
+
+def assert_safe_and_ended(run: Scenario, until: float) -> None:
+    assert not run.violations, f"specifications violated (time, name): {run.violations[:5]}"
+    summary = run.summary
+    assert summary.end_reason, "the run ended without a reason"
+    assert summary.ended_at <= until + 1e-6 + 10.0  # `until`, then at most the stop timeout
+    assert summary.intentions, "the run has no intention"
+    stuck = summary.end_reason.startswith("what remains is stuck: ")
+    for outcome in summary.intentions:
+        label = f"{outcome.name}#{outcome.number}"
+        assert outcome.state in ("done", "error", "waiting", "cancelled"), outcome
+        if outcome.state != "done":
+            assert outcome.reason, f"{label} is {outcome.state} with no reason"
+            if stuck:
+                assert label in summary.end_reason, (label, summary.end_reason)
+
+
+@CHEAP
+@given(engine_cases(with_failures=True))
+def test_no_specification_is_violated_and_every_run_ends_with_a_reason(case: EngineCase) -> None:
+    """Parts 1 and 2, with random delays and sometimes dropped or late effects."""
+    run = run_case(case, SAFE_UNTIL)
+    event(f"ended: {run.summary.end_reason.split(':')[0].split(' (')[0]}")
+    event(f"faults: {'yes' if case.faults else 'no'}")
+    guards = any(t.transition.extracted is not None for t in run.engine.system.transitions)
+    specs = "with extracted guards" if guards else "yes" if run.engine.system.specs else "no"
+    event(f"specifications: {specs}")
+    assert_safe_and_ended(run, SAFE_UNTIL)
+
+
+@EXPENSIVE
+@given(engine_cases())
+def test_a_plan_and_a_deterministic_world_mean_done(case: EngineCase) -> None:
+    """Part 3 (and 1 and 2 along the way), with random delays and no faults."""
+    model = guarded(case.model)
+    system, states = world_of(model)
+    deterministic = deterministic_world(system, states)
+    planned = oracle_finds_plan(model, case.operation)
+    event(f"deterministic world: {deterministic}; oracle plan: {planned}")
+    assume(deterministic and planned)
+    race = automatic_race(system, states) is not None
+    event(f"known bug trigger (race): {race}")
+    assume(not race)
+
+    run = run_case(case, DONE_UNTIL)
+    assert_safe_and_ended(run, DONE_UNTIL)
+    summary = run.summary
+    assert [o.state for o in summary.intentions] == ["done"], summary
+    assert summary.end_reason == "every intention finished", summary
+    history = run.intention_states(case.intention)
+    assert "error" not in history, history
+    failed = [e for e in run.of(ev.EffectFailed) if isinstance(e, ev.EffectFailed)]
+    assert not failed, f"effects failed though the plant is within the timeouts: {failed}"
+    assert not summary.errors, summary.errors
+
+
+# the engine bugs these properties found --------------------------------------------------
+
+
+RACE = """
+model: race
+resources:
+  m:
+    goal: {b: bool = false}
+    measured: {s: bool = false}
+    controlled: {go: "!m.b / m.b := true"}
+    automatic: {back: "m.b / m.b := false"}
+"""
+
+
+def race() -> tuple[Scenario, str]:
+    model, name = with_goal_intention(model_from(RACE), "m.b")
+    dog = Watchdog()
+    return run_scenario(model, intents=[name], until=30.0, actions=[(0.0, dog.attach)]), name
+
+
+def test_a_race_of_automatic_transitions_still_ends_with_a_reason() -> None:
+    """Bug 1's model, parts 1 and 2: the plans keep failing at once, and before commit
+    8c68c6f the engine replanned for ever at 0 s. Now it stops asking at each instant after
+    a few plans and says so, and the run ends."""
+    run, _ = race()
+    assert_safe_and_ended(run, 30.0)
+    assert any("plans in a row failed" in e for e in run.summary.errors)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="bug 1: with `back` and `op.reach_goal` both enabled after `go`, the planner (and "
+    "the oracle) let the operation complete first; the runner fires automatic transitions in "
+    "model order, so `back` always wins and every plan fails as soon as it is followed",
+)
+def test_a_race_of_automatic_transitions_goes_as_planned() -> None:
+    """Bug 1, part 3: no effect at all, the oracle's plan is `go, op.reach_goal`, and the
+    engine never gets there."""
+    model, _ = with_goal_intention(model_from(RACE), "m.b")
+    guarded_model = guarded(model)
+    assert oracle_finds_plan(guarded_model, "reach_goal")
+    assert deterministic_world(*world_of(guarded_model))
+    run, name = race()
+    assert run.summary.end_reason == "every intention finished", run.summary
+    assert run.intention_states(name) == ["waiting", "executing", "done"]
+
+
+TWICE = """
+model: twice
+resources:
+  m:
+    goal: {on: bool = false}
+    measured: {n: "0..2 = 0"}
+    controlled: {start: "!m.on / m.on := true"}
+    effects:
+      step: {do: "m.on && m.n < 2 / m.n := m.n + 1", timeout: 2s}
+"""
+
+
+def test_an_effect_awaited_twice_in_a_row_is_timed_afresh_the_second_time() -> None:
+    """Found by part 3: each `step` takes 1.5 s of its 2 s and the plan is start, step,
+    step; the watchdog timed the second `step` from the first one's wait and failed it."""
+    model, name = with_goal_intention(model_from(TWICE), "m.n == 2")
+    guarded_model = guarded(model)
+    assert oracle_finds_plan(guarded_model, "reach_goal")
+    assert deterministic_world(*world_of(guarded_model))
+    run = run_scenario(model, intents=[name], faults="delays: {default: 1500ms}", until=30.0)
+    assert_safe_and_ended(run, 30.0)
+    assert not run.of(ev.EffectFailed)
+    assert run.intention_states(name) == ["waiting", "executing", "done"]
