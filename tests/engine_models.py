@@ -244,3 +244,14 @@ def automatic_race(system: System, states: list[State] | None) -> tuple[str, str
                     if b is not a and not system.enabled(b, after):
                         return a.name, b.name
     return None
+
+
+def automatic_free_choice(system: System, states: list[State] | None) -> str | None:
+    """Bug 3's trigger: an automatic transition with a free action `x := ?` that is enabled
+    in a reachable state. Where no plan step covers it (before the first plan, or off plan)
+    the runner gives it the first value that changes the state, even where that keeps it
+    enabled for ever (a livelock) and another value would have let it rest."""
+    for t in system.automatic:
+        if t.free and any(system.enabled(t, state) for state in states or []):
+            return t.name
+    return None

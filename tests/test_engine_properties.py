@@ -12,11 +12,13 @@ time, with random effect delays and seeds (`engine_models.engine_cases`).
    is a deterministic reply to the controller: no free choice in effects and at most one
    effect enabled in every reachable state, delays below the timeouts, no faults.
 
-One engine bug found by these properties is still open; part 3 leaves out the models that
-trigger it (`engine_models.automatic_race`), and its minimal example below is marked
-`xfail(strict=True)`: when it is fixed that test fails, and the exclusion must go. A second
-one (an effect awaited twice in a row was timed from its first wait) is fixed, and its
-example is an ordinary test now.
+Two engine bugs found by these properties are still open: a race of automatic transitions
+(bug 1) and an automatic free choice made without a plan (bug 3). Parts 1 and 2 hold for
+their models; part 3 leaves out the models that trigger them (`engine_models.automatic_race`,
+`engine_models.automatic_free_choice`), and each minimal example below is marked
+`xfail(strict=True)`: when one is fixed its test fails, and its exclusion must go. Bug 2 (an
+effect awaited twice in a row was timed from its first wait) is fixed, and its example is
+an ordinary test now.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ import time
 import pytest
 from engine_models import (
     EngineCase,
+    automatic_free_choice,
     automatic_race,
     deterministic_world,
     engine_cases,
@@ -153,9 +156,14 @@ def test_a_plan_and_a_deterministic_world_mean_done(case: EngineCase) -> None:
     planned = oracle_finds_plan(model, case.operation)
     event(f"deterministic world: {deterministic}; oracle plan: {planned}")
     assume(deterministic and planned)
-    race = automatic_race(system, states) is not None
-    event(f"known bug trigger (race): {race}")
-    assume(not race)
+    known_bugs = {
+        "1 (a race of automatic transitions)": automatic_race(system, states),
+        "3 (an automatic free choice)": automatic_free_choice(system, states),
+    }
+    for bug, trigger in known_bugs.items():
+        if trigger is not None:
+            event(f"left out: the trigger of bug {bug}")
+    assume(not any(known_bugs.values()))
 
     run = run_case(case, DONE_UNTIL)
     assert_safe_and_ended(run, DONE_UNTIL)
@@ -238,4 +246,34 @@ def test_an_effect_awaited_twice_in_a_row_is_timed_afresh_the_second_time() -> N
     run = run_scenario(model, intents=[name], faults="delays: {default: 1500ms}", until=30.0)
     assert_safe_and_ended(run, 30.0)
     assert not run.of(ev.EffectFailed)
+    assert run.intention_states(name) == ["waiting", "executing", "done"]
+
+
+PICK = """
+model: pick
+resources:
+  m:
+    goal: {b: "0..2 = 0"}
+    measured: {s: bool = false}
+    automatic:
+      pick: "m.b != 2 / m.b := ?"
+"""
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="bug 3: `pick` is enabled at start-up, before any plan; the runner gives `m.b` the "
+    "first value that changes the state (1, then 0, then 1, ...), a livelock, where the "
+    "planner and the oracle choose 2 and the operation completes",
+)
+def test_an_automatic_free_choice_made_without_a_plan_lets_the_goal_be_reached() -> None:
+    """Bug 3, part 3 (found by it): the oracle's plan is `pick` choosing 2, then
+    `op.reach_goal`; the engine reports a livelock and ends stuck."""
+    model, name = with_goal_intention(model_from(PICK), "m.b == 2")
+    guarded_model = guarded(model)
+    assert oracle_finds_plan(guarded_model, "reach_goal")
+    assert deterministic_world(*world_of(guarded_model))
+    run = run_scenario(model, intents=[name], until=30.0)
+    assert_safe_and_ended(run, 30.0)
+    assert not run.summary.errors, run.summary.errors
     assert run.intention_states(name) == ["waiting", "executing", "done"]
