@@ -337,6 +337,9 @@ class _Reader:
         except YAMLError as error:
             self.error(f"not valid YAML: {error}", Location(self.file), "")
             return None
+        except (IndexError, ValueError):  # ruamel.yaml fails on some "numbers" (`-_`, `._`)
+            self.bad_number(_yaml().compose(self.text))
+            return None
         if root is None:
             self.error(
                 "the file is empty: a model needs at least 'resources:' and usually 'model: NAME'",
@@ -401,6 +404,29 @@ class _Reader:
         elif isinstance(node, SequenceNode):
             for index, item in enumerate(node.value):
                 self.duplicate_keys(item, f"{path}[{index}]")
+
+    def bad_number(self, node: Node | None) -> None:
+        """The plain scalar that YAML 1.2 reads as a number but ruamel.yaml cannot convert."""
+        stack = [node] if node is not None else []
+        while stack:
+            current = stack.pop()
+            if isinstance(current.value, list):
+                for item in reversed(current.value):
+                    stack.extend(reversed(item) if isinstance(item, tuple) else [item])
+                continue
+            tag = str(current.tag)
+            if not tag.endswith((":int", ":float")) or not isinstance(current.value, str):
+                continue
+            text = current.value
+            if not _is_number(text.replace("_", "")):
+                mark = current.start_mark
+                self.error(
+                    f"'{text}' reads as a number in YAML but is not one; quote it if it is text",
+                    self.at(mark.line, mark.column, len(text)),
+                    "",
+                )
+                return
+        self.error("not valid YAML: a value could not be read", Location(self.file, 1, 1), "")
 
     def yaml_error(self, error: MarkedYAMLError) -> None:
         mark = error.problem_mark or error.context_mark
@@ -894,6 +920,16 @@ class _Bad:
 
 
 _BAD = _Bad()
+
+
+def _is_number(text: str) -> bool:
+    for convert in (lambda t: int(t, 0), float):
+        try:
+            convert(text)
+        except ValueError:
+            continue
+        return True
+    return text.lower().lstrip("+-") in (".inf", ".nan")
 
 
 def _join(path: str, *keys: Any) -> str:

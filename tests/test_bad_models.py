@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from seqplan import ModelError, ModelErrors, load_model
+from seqplan import ModelError, ModelErrors, load_model, load_model_text
 from seqplan.errors import MAX_ERRORS
 
 SEQPLAN = Path(sys.executable).parent / "seqplan"
@@ -1948,3 +1948,19 @@ def test_cli_show_reports_a_missing_file(tmp_path: Path) -> None:
     path = tmp_path / "nowhere.yaml"
     result = run_show(path)
     assert_bad_input(result, f"{path}: no such file", "1 error")
+
+
+def test_scalars_yaml_reads_as_numbers_but_are_none_are_located_errors() -> None:
+    """Found by the loader's fuzz test: ruamel.yaml resolves `-_` and `._` as numbers, then
+    fails converting them (IndexError, ValueError)."""
+    for text, column in (
+        ("-_", 1),
+        ("._", 1),
+        ("model: x\nresources:\n  a:\n    measured: {s: -_}\n", 19),
+    ):
+        with pytest.raises(ModelErrors) as caught:
+            load_model_text(text, "g.yaml")
+        message = caught.value.errors[0].render()
+        assert "reads as a number in YAML but is not one" in message
+        assert caught.value.errors[0].location is not None
+        assert caught.value.errors[0].location.column == column
