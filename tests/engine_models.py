@@ -5,7 +5,8 @@ with the problem's goal as an intention: an ad-hoc one (`seqplan.adhoc.with_goal
 so the engine plans the operation `reach_goal`), or, when the model has the operation `work`,
 sometimes the model intention `finish: done`, started by the model (`start: true`). The plant
 gets random effect delays (`delays: {default, jitter, effects}`) and a seed and, where asked,
-faults that make effects fail (`drop`, `delay` past the timeout).
+faults: effects that fail (`drop`, `delay` past the timeout) or that the world does out of
+the plan's order (`do`).
 
 Also here, independent of the engine: whether the engine must bring a run to `done` (the
 brute-force oracle finds a plan for the engine's first transition problem, and the world is
@@ -14,6 +15,7 @@ a deterministic reply to the controller), and the triggers of the engine bugs st
 
 from __future__ import annotations
 
+import itertools
 from collections import deque
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
@@ -30,8 +32,11 @@ from seqplan.errors import ModelErrors
 from seqplan.expr import TRUE, Var, format_expr
 from seqplan.model import Intention, Model, TransitionKind
 from seqplan.planning import PlanningProblem
+from seqplan.semantics import holds
 from seqplan.system import System
 
+ATTEMPTS = 8
+"""Models drawn for one case at most (each draw takes much of hypothesis' buffer)."""
 MAX_REACHABLE = 4000
 """Above this many reachable states a model is not classified (it is then never in part 3)."""
 
@@ -107,48 +112,78 @@ def delays(draw: st.DrawFn, effects: list[str]) -> Delays:
 
 
 @st.composite
-def failures(draw: st.DrawFn, effects: list[str]) -> tuple[str, ...]:
-    """Sometimes an effect dropped (for a while or for good) or delayed past its timeout."""
+def failures(draw: st.DrawFn, effects: Mapping[str, str | None]) -> tuple[str, ...]:
+    """Sometimes faults (`effects`: name → guard text, None where it holds at the start): an
+    effect dropped (for a while or for good) or delayed past its timeout, or done by the
+    world out of the plan's order, the moment its guard holds or at some time (what guard
+    extraction must be ready for). A guard that holds at the start becomes `at: 0ms`: a
+    `when:` fault that fires while the plant starts reports a value before the engine runs,
+    which the harness does not see (bug 4, see test_engine_properties.py)."""
     if not effects or not draw(st.booleans()):
         return ()
     found = []
-    for _ in range(draw(st.integers(1, 2))):
-        effect = draw(st.sampled_from(effects))
+    for _ in range(draw(st.integers(1, 3))):
+        effect = draw(st.sampled_from(sorted(effects)))
         at = _millis(draw(st.sampled_from([0.0, 0.2, 1.0, 4.0])))
-        if draw(st.booleans()):
+        kind = draw(st.sampled_from(["drop", "delay", "do at once", "do at"]))
+        if kind == "drop":
             lasting = draw(st.sampled_from(["", ", for: 3s", ", for: 15s"]))
             found.append(f"{{at: {at}, drop: {effect}{lasting}}}")
-        else:
+        elif kind == "delay":
             found.append(f"{{at: {at}, delay: {effect}, by: 12s}}")
+        elif kind == "do at once":
+            guard = effects[effect]
+            when = "at: 0ms" if guard is None else f'when: "{guard}"'
+            found.append(f"{{{when}, do: {effect}}}")
+        else:
+            found.append(f"{{at: {at}, do: {effect}}}")
     return tuple(found)
 
 
-def _forbidden_initially(model: Model) -> bool:
+def _guarded(model: Model) -> Model | None:
+    """The model with its extracted guards, or None where extraction fails (a forbidden
+    initial state)."""
     try:
-        guarded(model)
+        return guarded(model)
     except ModelErrors:
-        return True
-    return False
+        return None
+
+
+def _has_extracted_guards(model: Model) -> bool:
+    return any(t.extracted is not None for t in model.all_transitions)
 
 
 @st.composite
 def engine_cases(draw: st.DrawFn, *, with_failures: bool = False) -> EngineCase:
     """A planner model with an intention for its goal. Models whose guard extraction fails
-    (a forbidden initial state) are drawn again, a few times, then rejected; so are, half
-    the time, models without a resource specification (only half the planner's have one)."""
-    want_spec = draw(st.booleans())
-    for attempt in range(8):
+    (a forbidden initial state) are drawn again, a few times, then rejected. Only half the
+    planner's models have a resource specification, and in fewer still does guard extraction
+    add a guard, so a third of the cases insist on a specification and a third on an
+    extracted guard (drawing again, up to a point)."""
+    want = draw(st.sampled_from(["anything", "a specification", "an extracted guard"]))
+    for attempt in range(ATTEMPTS):
+        last = attempt == ATTEMPTS - 1
         model, problem = draw(planning_cases())
-        if want_spec and not model.all_specs and attempt < 7:
+        if want != "anything" and not model.all_specs and not last:
             continue
         case = _with_intention(draw, model, problem)
-        if case is not None and not _forbidden_initially(case[0]):
-            break
+        ready = None if case is None else _guarded(case[0])
+        if ready is None:
+            continue
+        if want == "an extracted guard" and not _has_extracted_guards(ready) and not last:
+            continue
+        break
     else:
         reject()
+    assert case is not None
     model, intention, intents, operation, goal = case
-    effects = [t.name for t in model.all_transitions if t.kind is TransitionKind.EFFECT]
-    chosen = draw(delays(effects))
+    start = model.initial_state()
+    effects = {
+        t.name: None if holds(t.guard, start) else format_expr(t.guard)
+        for t in model.all_transitions
+        if t.kind is TransitionKind.EFFECT
+    }
+    chosen = draw(delays(list(effects)))
     faults = draw(failures(effects)) if with_failures else ()
     seed = draw(st.integers(0, 2**16))
     return EngineCase(model, intention, intents, operation, goal, chosen, faults, seed)
@@ -255,3 +290,71 @@ def automatic_free_choice(system: System, states: list[State] | None) -> str | N
         if t.free and any(system.enabled(t, state) for state in states or []):
             return t.name
     return None
+
+
+MAX_STATES = 20_000
+"""Above this many states (the product of the domains) `forbidden_states` gives up."""
+
+
+def forbidden_states(model: Model) -> set[tuple[Value, ...]] | None:
+    """SEMANTICS §6's Bad, by explicit search over every state (not the BDDs of guard
+    extraction): the states that violate a resource specification, and, to a fixed point,
+    those where some uncontrollable transition (automatic, effect, an operation's
+    completion) can lead into Bad. Keys in `System.variables` order; None above
+    `MAX_STATES` states."""
+    if model.state_space_size() > MAX_STATES:
+        return None
+    system = System(model, spontaneous=True)
+    if not system.specs:
+        return set()
+    names = system.variables
+    domains = [system.domains[n].values() for n in names]
+    states = [dict(zip(names, values, strict=True)) for values in itertools.product(*domains)]
+    bad = {key_of(system, s) for s in states if system.violated_specs(s)}
+    world = [t for t in system.transitions if t.kind is not TransitionKind.CONTROLLED]
+    grown = True
+    while grown:
+        grown = False
+        for state in states:
+            key = key_of(system, state)
+            if key in bad:
+                continue
+            if any(key_of(system, a) in bad for t in world for a in system.successors(t, state)):
+                bad.add(key)
+                grown = True
+    return bad
+
+
+def automatic_cycle(system: System, states: list[State] | None) -> bool:
+    """Automatic transitions alone can go round in a circle from some reachable state: a
+    livelock the runner must report (SEMANTICS §8 step 2), whichever order it fires them in."""
+    succ: dict[tuple[Value, ...], list[tuple[Value, ...]]] = {}
+    pending = [key_of(system, s) for s in states or []]
+    while pending:
+        key = pending.pop()
+        if key in succ:
+            continue
+        state = dict(zip(system.variables, key, strict=True))
+        succ[key] = [
+            key_of(system, after) for t in system.automatic for after in system.successors(t, state)
+        ]
+        pending.extend(succ[key])
+    white, grey, black = 0, 1, 2
+    colour = dict.fromkeys(succ, white)
+    for root in succ:
+        if colour[root] != white:
+            continue
+        colour[root] = grey
+        stack = [(root, iter(succ[root]))]
+        while stack:
+            node, children = stack[-1]
+            child = next(children, None)
+            if child is None:
+                colour[node] = black
+                stack.pop()
+            elif colour[child] == grey:
+                return True
+            elif colour[child] == white:
+                colour[child] = grey
+                stack.append((child, iter(succ[child])))
+    return False

@@ -3,14 +3,21 @@
 time, with random effect delays and seeds (`engine_models.engine_cases`).
 
 1. No state the controller passes through violates a resource specification, whatever the
-   delays, and also when effects are dropped or come too late.
+   delays, and also when effects are dropped, come too late or are done by the world out of
+   the plan's order; nor is any of them a state from which the world alone could go on to
+   violate one (SEMANTICS §6's Bad, found here by explicit search, not by the BDDs): a much
+   finer net, since the world rarely takes the way into a violation that it could.
 2. A run never hangs: it ends by itself or at `until` (virtual seconds), never spins at one
    instant of virtual time, and ends with a reason; every intention is `done`, or `error`,
    `waiting` or `cancelled` with a reason, and a run that ends stuck names what is stuck.
-3. It ends `done`, with no effect failed and no intention in error on the way, whenever the
-   brute-force oracle finds a plan for the engine's first transition problem and the world
-   is a deterministic reply to the controller: no free choice in effects and at most one
-   effect enabled in every reachable state, delays below the timeouts, no faults.
+3. It ends `done`, with no effect failed, no intention in error on the way and no error
+   reported, whenever the brute-force oracle finds a plan for the engine's first transition
+   problem and the world is a deterministic reply to the controller: no free choice in
+   effects and at most one effect enabled in every reachable state, delays below the
+   timeouts, no faults. (Models whose automatic transitions can go round for ever are left
+   out: the runner rightly reports a livelock where the oracle takes another order.)
+Along the way, every controlled step the runner takes is a step of its plan whose
+dependencies have happened (SEMANTICS §3, §9).
 
 Two engine bugs found by these properties are still open: a race of automatic transitions
 (bug 1) and an automatic free choice made without a plan (bug 3). Parts 1 and 2 hold for
@@ -18,7 +25,9 @@ their models; part 3 leaves out the models that trigger them (`engine_models.aut
 `engine_models.automatic_free_choice`), and each minimal example below is marked
 `xfail(strict=True)`: when one is fixed its test fails, and its exclusion must go. Bug 2 (an
 effect awaited twice in a row was timed from its first wait) is fixed, and its example is
-an ordinary test now.
+an ordinary test now. Bug 4 is the harness's: it misses the plant's first readings when
+they differ from the model's initial values, and then reports violations that did not
+happen; the generator dodges it (`engine_models.failures`) and its example is an xfail too.
 """
 
 from __future__ import annotations
@@ -28,10 +37,12 @@ import time
 import pytest
 from engine_models import (
     EngineCase,
+    automatic_cycle,
     automatic_free_choice,
     automatic_race,
     deterministic_world,
     engine_cases,
+    forbidden_states,
     oracle_finds_plan,
     world_of,
 )
@@ -40,6 +51,7 @@ from scenarios import Scenario, model_from, run_scenario
 
 from seqplan.adhoc import with_goal_intention
 from seqplan.backends.guards import guarded
+from seqplan.planning import dependencies
 from seqplan.runtime import events as ev
 from seqplan.runtime.engine import Engine
 
@@ -49,13 +61,13 @@ DONE_UNTIL = 150.0
 """Virtual seconds for part 3: at most 30 steps of effects that take under 8 s each."""
 
 CHEAP = settings(
-    max_examples=120,
+    max_examples=150,
     deadline=None,
     derandomize=True,
     suppress_health_check=[HealthCheck.too_slow],
 )
 """Parts 1 and 2: one run each."""
-EXPENSIVE = settings(CHEAP, max_examples=70, suppress_health_check=list(HealthCheck))
+EXPENSIVE = settings(CHEAP, max_examples=90, suppress_health_check=list(HealthCheck))
 """Part 3, the expensive part: every state the model reaches explored, the oracle's search,
 then the run; about half the drawn cases qualify (`assume`)."""
 
@@ -117,6 +129,50 @@ def run_case(case: EngineCase, until: float) -> Scenario:
     )
 
 
+def assert_never_forbidden(run: Scenario) -> None:
+    """No state the controller passes through is one where the world alone could go on to
+    violate a specification (SEMANTICS §6's Bad): the extracted guards keep the controller's
+    steps out, and the world's steps cannot lead in from outside. Checked where every change
+    of the world was an effect the controller could explain (no unexpected measured value)."""
+    surprises = [e for e in run.of(ev.Unexpected) if isinstance(e, ev.Unexpected) and e.variable]
+    event(f"measured values no effect explains: {'yes' if surprises else 'no'}")
+    bad = forbidden_states(run.engine.model)
+    if surprises or bad is None:
+        return
+    names = run.engine.system.variables
+    for state in run.states:
+        key = tuple(state[n] for n in names)
+        assert key not in bad, f"the controller entered a forbidden state: {state}"
+
+
+def assert_controlled_steps_follow_plans(run: Scenario) -> None:
+    """Every controlled transition the runner took was a step of the plan it followed, and
+    the steps that step depends on (SEMANTICS §9's partial order) had happened (§3: only
+    when the plan allows it)."""
+    steps: dict[int, tuple[str, ...]] = {}
+    depends: dict[int, tuple[frozenset[int], ...]] = {}
+    happened: dict[int, set[int]] = {}
+    for e in run.events:
+        if isinstance(e, ev.PlanFound) and e.mode != "operations":
+            steps[e.plan] = e.steps
+            depends[e.plan] = dependencies(run.engine.system, e.steps)
+            happened[e.plan] = set()
+        elif isinstance(e, ev.TransitionTaken | ev.EffectObserved) and e.step is not None:
+            name = e.transition if isinstance(e, ev.TransitionTaken) else e.effect
+            if isinstance(e, ev.TransitionTaken) and e.transition_kind == "controlled":
+                assert e.plan in steps, f"{name} taken for no plan found: {e}"
+                plan = steps[e.plan]
+                assert plan[e.step] == name, (e, plan)
+                needed = depends[e.plan][e.step]
+                assert needed <= happened[e.plan], (
+                    f"{name} taken as step {e.step} of {plan} before steps "
+                    f"{sorted(needed - happened[e.plan])}: {e}"
+                )
+            happened.setdefault(e.plan, set()).add(e.step)
+        elif isinstance(e, ev.TransitionTaken) and e.transition_kind == "controlled":
+            raise AssertionError(f"a controlled transition taken without a plan step: {e}")
+
+
 def assert_safe_and_ended(run: Scenario, until: float) -> None:
     assert not run.violations, f"specifications violated (time, name): {run.violations[:5]}"
     summary = run.summary
@@ -136,7 +192,8 @@ def assert_safe_and_ended(run: Scenario, until: float) -> None:
 @CHEAP
 @given(engine_cases(with_failures=True))
 def test_no_specification_is_violated_and_every_run_ends_with_a_reason(case: EngineCase) -> None:
-    """Parts 1 and 2, with random delays and sometimes dropped or late effects."""
+    """Parts 1 and 2, with random delays and sometimes faults: effects dropped, late, or
+    done the moment they can be."""
     run = run_case(case, SAFE_UNTIL)
     event(f"ended: {run.summary.end_reason.split(':')[0].split(' (')[0]}")
     event(f"faults: {'yes' if case.faults else 'no'}")
@@ -144,6 +201,8 @@ def test_no_specification_is_violated_and_every_run_ends_with_a_reason(case: Eng
     specs = "with extracted guards" if guards else "yes" if run.engine.system.specs else "no"
     event(f"specifications: {specs}")
     assert_safe_and_ended(run, SAFE_UNTIL)
+    assert_never_forbidden(run)
+    assert_controlled_steps_follow_plans(run)
 
 
 @EXPENSIVE
@@ -156,6 +215,11 @@ def test_a_plan_and_a_deterministic_world_mean_done(case: EngineCase) -> None:
     planned = oracle_finds_plan(model, case.operation)
     event(f"deterministic world: {deterministic}; oracle plan: {planned}")
     assume(deterministic and planned)
+    # automatic transitions that can go round for ever: the runner must call it a livelock,
+    # an error (SEMANTICS §8), where the oracle just takes another order; not part 3's case
+    cycle = automatic_cycle(system, states)
+    event(f"automatic transitions can livelock: {cycle}")
+    assume(not cycle)
     known_bugs = {
         "1 (a race of automatic transitions)": automatic_race(system, states),
         "3 (an automatic free choice)": automatic_free_choice(system, states),
@@ -167,6 +231,7 @@ def test_a_plan_and_a_deterministic_world_mean_done(case: EngineCase) -> None:
 
     run = run_case(case, DONE_UNTIL)
     assert_safe_and_ended(run, DONE_UNTIL)
+    assert_controlled_steps_follow_plans(run)
     summary = run.summary
     assert [o.state for o in summary.intentions] == ["done"], summary
     assert summary.end_reason == "every intention finished", summary
@@ -277,3 +342,33 @@ def test_an_automatic_free_choice_made_without_a_plan_lets_the_goal_be_reached()
     assert_safe_and_ended(run, 30.0)
     assert not run.summary.errors, run.summary.errors
     assert run.intention_states(name) == ["waiting", "executing", "done"]
+
+
+EARLY = """
+model: early
+resources:
+  m:
+    measured: {a: bool = false}
+    goal: {b: bool = false}
+    controlled: {on: "!m.b / m.b := true"}
+    effects:
+      e: {do: "!m.a / m.a := true", timeout: 2s}
+    specs: {safe: "m.a || !m.b"}
+"""
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="bug 4 (the harness): the `when:` fault fires while the plant starts, so its first "
+    "reading has m.a true; the engine takes it before it runs, without a StateChanged event, "
+    "and `run_scenario` keeps the model's m.a false in the states it checks, so `on` (guarded "
+    "by m.a) looks like a violation of `safe`",
+)
+def test_a_reading_taken_before_the_engine_runs_is_in_the_states_checked() -> None:
+    """Found by part 1: the engine's state is safe throughout (m.a, then m.b); the harness
+    reports `m.safe` violated at 0 s. The same fault `at: 0s` shows no violation."""
+    model, name = with_goal_intention(model_from(EARLY), "m.b")
+    faults = 'faults:\n  - {when: "!m.a", do: m.e}\n'
+    run = run_scenario(model, intents=[name], faults=faults, until=30.0)
+    assert run.summary.ok and run.final["m.a"] is True
+    assert not run.violations, run.violations
