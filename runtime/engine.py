@@ -370,6 +370,10 @@ class Engine:
         await self._in_thread(self._build_planners)
         self.start_up_seconds = time.perf_counter() - started
         self._started = True
+        initial = self.model.initial_state()
+        first = {n: v for n, v in self.runner.state.items() if v != initial[n]}
+        if first:  # the first readings, where they differ from the model's initial values
+            self._publish(ev.StateChanged, changes=first)
         self._send_goals(
             {
                 n: v

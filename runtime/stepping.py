@@ -65,27 +65,93 @@ def successor(
     return None
 
 
+def unplanned_successor(
+    system: System, transition: CompiledTransition, state: State, bound: int
+) -> dict[str, Value] | None:
+    """The state after an automatic transition no plan step covers, or None where it is not
+    enabled. A free action (`x := ?`) is the runner's choice: a value after which no
+    specification is violated and the automatic transitions come to rest, where there is
+    one (the first value that changes the state could keep the transition enabled for ever
+    where another lets it rest); else the first such value that violates nothing; else the
+    first that changes the state."""
+    candidates = list(system.successors(transition, state))
+    if len(candidates) <= 1 or not transition.free:
+        return candidates[0] if candidates else None
+    allowed = [c for c in candidates if not system.violated_specs(c)] or candidates
+    for after in allowed:
+        if _comes_to_rest(system, after, bound):
+            return after
+    return allowed[0]
+
+
+def _comes_to_rest(system: System, state: State, bound: int) -> bool:
+    """The automatic transitions, fired in rounds in model order with the first value that
+    changes the state, stop firing within `bound` rounds (a state seen again at the start
+    of a round is a circle: they never will)."""
+    seen: set[tuple[Value, ...]] = set()
+    for _ in range(bound + 1):
+        key = tuple(state[n] for n in system.variables)
+        if key in seen:
+            return False
+        seen.add(key)
+        fired = False
+        for transition in system.automatic:
+            after = successor(system, transition, state, None)
+            if after is not None:
+                state, fired = after, True
+        if not fired:
+            return True
+    return False
+
+
 def _recorded(progress: PlanProgress | None, step: int | None) -> Mapping[str, Value] | None:
     if progress is None or step is None:
         return None
     return progress.plan.steps[step].state
 
 
+def _planned_automatic(
+    system: System, state: State, progress: PlanProgress | None
+) -> tuple[int, CompiledTransition, dict[str, Value]] | None:
+    """The plan's first ready step that is an automatic transition enabled now as the plan
+    recorded it: where two automatic transitions are enabled and one disables the other,
+    the planner chose which goes first (SEMANTICS §9, urgency), and the runner goes by it."""
+    if progress is None:
+        return None
+    for index in progress.ready_steps():
+        step = progress.plan.steps[index]
+        transition = system.by_name.get(step.transition)
+        if transition is None or transition.kind is not TransitionKind.AUTOMATIC:
+            continue
+        after = successor(system, transition, state, step.state)
+        if after is not None:
+            return index, transition, after
+    return None
+
+
 def settle(system: System, state: State, progress: PlanProgress | None, bound: int) -> Stepped:
-    """Step 2: fire enabled automatic transitions until none is. A round is one pass over
-    them in model order, each taken if enabled at its turn; more than `bound` rounds that
-    fired something is a livelock."""
+    """Step 2: fire enabled automatic transitions until none is. Ready plan steps go first,
+    in plan order (`_planned_automatic`); the others fire in rounds, one pass over them in
+    model order, each taken if enabled at its turn. More than `bound` rounds that fired
+    something is a livelock."""
     taken: list[Taken] = []
     rounds = 0
     while True:
         fired: list[str] = []
         for transition in system.automatic:
+            while (planned := _planned_automatic(system, state, progress)) is not None:
+                index, first, state = planned
+                assert progress is not None
+                progress = progress.happened(index)
+                taken.append(Taken(first.name, first.kind, index))
+                fired.append(first.name)
             step = None if progress is None else progress.earliest_pending(transition.name)
             after = successor(system, transition, state, _recorded(progress, step))
             if after is None and step is not None:
                 # Not as the plan recorded it (a free choice): then as it can, off plan.
                 step = None
-                after = successor(system, transition, state, None)
+            if step is None:
+                after = unplanned_successor(system, transition, state, bound)
             if after is None:
                 continue
             state = after

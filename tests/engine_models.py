@@ -32,7 +32,7 @@ from seqplan.errors import ModelErrors
 from seqplan.expr import TRUE, Var, format_expr
 from seqplan.model import Intention, Model, TransitionKind
 from seqplan.planning import PlanningProblem
-from seqplan.semantics import holds
+from seqplan.runtime.stepping import settle
 from seqplan.system import System
 
 ATTEMPTS = 8
@@ -112,13 +112,11 @@ def delays(draw: st.DrawFn, effects: list[str]) -> Delays:
 
 
 @st.composite
-def failures(draw: st.DrawFn, effects: Mapping[str, str | None]) -> tuple[str, ...]:
-    """Sometimes faults (`effects`: name → guard text, None where it holds at the start): an
-    effect dropped (for a while or for good) or delayed past its timeout, or done by the
-    world out of the plan's order, the moment its guard holds or at some time (what guard
-    extraction must be ready for). A guard that holds at the start becomes `at: 0ms`: a
-    `when:` fault that fires while the plant starts reports a value before the engine runs,
-    which the harness does not see (bug 4, see test_engine_properties.py)."""
+def failures(draw: st.DrawFn, effects: Mapping[str, str]) -> tuple[str, ...]:
+    """Sometimes faults (`effects`: name → guard text): an effect dropped (for a while or
+    for good) or delayed past its timeout, or done by the world out of the plan's order, the
+    moment its guard holds (even while the plant starts) or at some time (what guard
+    extraction must be ready for)."""
     if not effects or not draw(st.booleans()):
         return ()
     found = []
@@ -132,9 +130,7 @@ def failures(draw: st.DrawFn, effects: Mapping[str, str | None]) -> tuple[str, .
         elif kind == "delay":
             found.append(f"{{at: {at}, delay: {effect}, by: 12s}}")
         elif kind == "do at once":
-            guard = effects[effect]
-            when = "at: 0ms" if guard is None else f'when: "{guard}"'
-            found.append(f"{{{when}, do: {effect}}}")
+            found.append(f'{{when: "{effects[effect]}", do: {effect}}}')
         else:
             found.append(f"{{at: {at}, do: {effect}}}")
     return tuple(found)
@@ -177,9 +173,8 @@ def engine_cases(draw: st.DrawFn, *, with_failures: bool = False) -> EngineCase:
         reject()
     assert case is not None
     model, intention, intents, operation, goal = case
-    start = model.initial_state()
     effects = {
-        t.name: None if holds(t.guard, start) else format_expr(t.guard)
+        t.name: format_expr(t.guard)
         for t in model.all_transitions
         if t.kind is TransitionKind.EFFECT
     }
@@ -208,12 +203,17 @@ def _with_intention(
 
 def first_problem(model: Model, operation: str) -> PlanningProblem:
     """The engine's first transition problem, written from SEMANTICS §9 (not taken from the
-    engine): from the model's initial state, the operation completes, the decision variables
-    that no executing operation writes are frozen, within the model's step bound."""
+    engine): the operation completes, the decision variables that no executing operation
+    writes are frozen, within the model's step bound. It starts where the runner is when the
+    first plan is asked for: the model's initial state after the automatic transitions that
+    are enabled there have fired, before any plan and so in the runner's order (`settle`,
+    SEMANTICS §8 step 2; a plan cannot choose for them, it comes later)."""
     op = next(o for o in model.operations if o.name == operation)
     written = {a.target for v in op.variants for a in v.effects}
+    system = System(model)
+    start = settle(system, model.initial_state(), None, model.defaults.livelock_bound)
     return PlanningProblem(
-        initial=model.initial_state(),
+        initial=start.state,
         goal=TRUE,
         completions=frozenset(t.name for t in op.transitions()),
         frozen=frozenset(d.name for d in model.decisions) - written,
@@ -222,9 +222,18 @@ def first_problem(model: Model, operation: str) -> PlanningProblem:
 
 
 def oracle_finds_plan(model: Model, operation: str) -> bool:
-    """Breadth-first search (`oracle.shortest_plan`) finds a plan within the model's bound.
-    `model` is guarded: the engine takes no controlled step its extracted guard forbids."""
-    return shortest_plan(System(model), first_problem(model, operation)) is not None
+    """Breadth-first search (`oracle.shortest_plan`) finds a plan within the model's bound,
+    or none is needed: the operation's completion already fired while the runner started up
+    (an operation's automatic transition fires whenever it is enabled, SEMANTICS §7), which
+    shows in the decision variables it writes. `model` is guarded: the engine takes no
+    controlled step its extracted guard forbids."""
+    problem = first_problem(model, operation)
+    op = next(o for o in model.operations if o.name == operation)
+    initial = model.initial_state()
+    written = {a.target for v in op.variants for a in v.effects}
+    if any(problem.initial[d] != initial[d] for d in written):
+        return True
+    return shortest_plan(System(model), problem) is not None
 
 
 def reachable(system: System, start: State) -> list[State] | None:
@@ -264,13 +273,13 @@ def deterministic_world(system: System, states: list[State] | None) -> bool:
     return all(sum(1 for t in world if system.enabled(t, s)) <= 1 for s in states)
 
 
-# the triggers of the engine bugs still known (see test_engine_properties.py) -----------------
+# where the runner's choices matter (once the triggers of bugs 1 and 3) ------------------------
 
 
 def automatic_race(system: System, states: list[State] | None) -> tuple[str, str] | None:
-    """Bug 1's trigger: a reachable state where two automatic transitions are enabled and one
-    disables the other. A plan may fire either first (SEMANTICS §9, urgency, as the planners
-    and the oracle read it); the runner fires them in model order."""
+    """A reachable state where two automatic transitions are enabled and one disables the
+    other: a plan may fire either first (SEMANTICS §9, urgency), and the runner must go by
+    the plan's order, not by the model's (bug 1)."""
     for state in states or []:
         enabled = [t for t in system.automatic if system.enabled(t, state)]
         for a in enabled:
@@ -282,10 +291,9 @@ def automatic_race(system: System, states: list[State] | None) -> tuple[str, str
 
 
 def automatic_free_choice(system: System, states: list[State] | None) -> str | None:
-    """Bug 3's trigger: an automatic transition with a free action `x := ?` that is enabled
-    in a reachable state. Where no plan step covers it (before the first plan, or off plan)
-    the runner gives it the first value that changes the state, even where that keeps it
-    enabled for ever (a livelock) and another value would have let it rest."""
+    """An automatic transition with a free action `x := ?` that is enabled in a reachable
+    state: the runner chooses its value, as the plan recorded it or, where no plan step
+    covers it, one that lets the automatic transitions rest (bug 3)."""
     for t in system.automatic:
         if t.free and any(system.enabled(t, state) for state in states or []):
             return t.name

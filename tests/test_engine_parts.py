@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import asyncio
 import itertools
+from dataclasses import replace
 
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -13,11 +14,16 @@ from scenarios import PRESS, run_scenario
 from seqplan import load_model, load_model_text
 from seqplan.adhoc import with_goal_intention
 from seqplan.backends.guards import guarded
+from seqplan.backends.sat.operations import SatOperationPlanner
+from seqplan.backends.sat.planner import SatPlanner
 from seqplan.domains import Value
 from seqplan.model import TransitionKind
-from seqplan.planning import Plan, PlanStep, dependencies
+from seqplan.planning import Plan, PlanningProblem, PlanResult, PlanStep, dependencies
+from seqplan.protocols import CancelToken
 from seqplan.runtime import events as ev
 from seqplan.runtime.clock import virtual_event_loop
+from seqplan.runtime.discrete_plant import DiscretePlant
+from seqplan.runtime.engine import STORM, Engine
 from seqplan.runtime.quiet import quiet_goal
 from seqplan.runtime.runner_state import initial_runner_state, start_plan
 from seqplan.runtime.tick import tick
@@ -163,3 +169,50 @@ def test_steps_that_an_automatic_transition_reads_across_keep_their_order() -> N
     assert not [e for e in run.of(ev.Unexpected) if isinstance(e, ev.Unexpected)]
     plans = [e for e in run.of(ev.PlanFound) if isinstance(e, ev.PlanFound)]
     assert len(plans) == 2  # the operation plan and one transition plan
+
+
+class _CompletionBlindPlanner(SatPlanner):
+    """Leaves the operations' completions out of its plans: a planner that reads urgency
+    differently from the runner, so each plan fails the moment it is followed."""
+
+    def plan(self, problem: PlanningProblem, cancel: CancelToken | None = None) -> PlanResult:
+        result = super().plan(problem, cancel)
+        if result.plan is None:
+            return result
+        kept = tuple(s for s in result.plan.steps if not s.transition.startswith("op."))
+        return replace(result, plan=Plan(result.plan.initial, kept))
+
+
+BOUNCE = """
+model: bounce
+resources:
+  m:
+    goal: {b: bool = false}
+    controlled: {go: "!m.b / m.b := true"}
+    automatic: {back: "m.b / m.b := false"}
+"""
+
+
+def test_plans_that_keep_failing_at_once_stop_being_asked_for_at_that_instant() -> None:
+    """Before commit 8c68c6f such a run replanned for ever at 0 s; now the engine stops
+    asking after `STORM` plans at one instant, says so, and asks again at the next recheck,
+    so virtual time moves on and the run ends at `until`."""
+    model, name = with_goal_intention(load_model_text(BOUNCE, "<bounce>"), "m.b")
+    plant = DiscretePlant(guarded(model), None, seed=0)
+    engine = Engine(
+        guarded(model),
+        transition_planner=_CompletionBlindPlanner,
+        operation_planner=SatOperationPlanner,
+        drivers=[plant],
+        inline_planning=True,
+    )
+    engine.start_intention(name)
+    found: list[float] = []
+    engine.bus.listen(lambda e: found.append(e.at) if isinstance(e, ev.PlanFound) else None)
+    loop = virtual_event_loop()
+    with asyncio.Runner(loop_factory=lambda: loop) as runner:
+        summary = runner.run(engine.run(until=60.0))
+    storms = [e for e in summary.errors if f"{STORM} plans in a row failed" in e]
+    assert storms and storms[0].startswith(f"{STORM} plans in a row failed at 0 s")
+    assert found.count(0.0) == STORM + 1  # the operation plan, then STORM transition plans
+    assert len(storms) > 5 and summary.end_reason == "reached 60 s"

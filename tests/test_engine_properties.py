@@ -19,22 +19,19 @@ time, with random effect delays and seeds (`engine_models.engine_cases`).
 Along the way, every controlled step the runner takes is a step of its plan whose
 dependencies have happened (SEMANTICS §3, §9).
 
-Two engine bugs found by these properties are still open: a race of automatic transitions
-(bug 1) and an automatic free choice made without a plan (bug 3). Parts 1 and 2 hold for
-their models; part 3 leaves out the models that trigger them (`engine_models.automatic_race`,
-`engine_models.automatic_free_choice`), and each minimal example below is marked
-`xfail(strict=True)`: when one is fixed its test fails, and its exclusion must go. Bug 2 (an
-effect awaited twice in a row was timed from its first wait) is fixed, and its example is
-an ordinary test now. Bug 4 is the harness's: it misses the plant's first readings when
-they differ from the model's initial values, and then reports violations that did not
-happen; the generator dodges it (`engine_models.failures`) and its example is an xfail too.
+The engine bugs these properties found are fixed, and each one's minimal example is an
+ordinary test below: a race of automatic transitions, where the runner fired them in model
+order and not in the order the plan chose (bug 1); an effect awaited twice in a row, timed
+from its first wait (bug 2); an automatic free choice made without a plan, which took the
+first value that changes the state even where that livelocks (bug 3); and the plant's first
+readings, taken in without an event, so that the harness checked states that never were
+(bug 4).
 """
 
 from __future__ import annotations
 
 import time
 
-import pytest
 from engine_models import (
     EngineCase,
     automatic_cycle,
@@ -220,14 +217,9 @@ def test_a_plan_and_a_deterministic_world_mean_done(case: EngineCase) -> None:
     cycle = automatic_cycle(system, states)
     event(f"automatic transitions can livelock: {cycle}")
     assume(not cycle)
-    known_bugs = {
-        "1 (a race of automatic transitions)": automatic_race(system, states),
-        "3 (an automatic free choice)": automatic_free_choice(system, states),
-    }
-    for bug, trigger in known_bugs.items():
-        if trigger is not None:
-            event(f"left out: the trigger of bug {bug}")
-    assume(not any(known_bugs.values()))
+    # once bugs 1 and 3, now kept as labels: how often the runner's order matters
+    event(f"a race of automatic transitions: {automatic_race(system, states) is not None}")
+    event(f"an automatic free choice: {automatic_free_choice(system, states) is not None}")
 
     run = run_case(case, DONE_UNTIL)
     assert_safe_and_ended(run, DONE_UNTIL)
@@ -262,24 +254,10 @@ def race() -> tuple[Scenario, str]:
     return run_scenario(model, intents=[name], until=30.0, actions=[(0.0, dog.attach)]), name
 
 
-def test_a_race_of_automatic_transitions_still_ends_with_a_reason() -> None:
-    """Bug 1's model, parts 1 and 2: the plans keep failing at once, and before commit
-    8c68c6f the engine replanned for ever at 0 s. Now it stops asking at each instant after
-    a few plans and says so, and the run ends."""
-    run, _ = race()
-    assert_safe_and_ended(run, 30.0)
-    assert any("plans in a row failed" in e for e in run.summary.errors)
-
-
-@pytest.mark.xfail(
-    strict=True,
-    reason="bug 1: with `back` and `op.reach_goal` both enabled after `go`, the planner (and "
-    "the oracle) let the operation complete first; the runner fires automatic transitions in "
-    "model order, so `back` always wins and every plan fails as soon as it is followed",
-)
 def test_a_race_of_automatic_transitions_goes_as_planned() -> None:
-    """Bug 1, part 3: no effect at all, the oracle's plan is `go, op.reach_goal`, and the
-    engine never gets there."""
+    """Bug 1, part 3: no effect at all, the oracle's plan is `go, op.reach_goal`. After `go`,
+    `back` and the operation's completion are both enabled; the runner fired `back` first (model
+    order), so every plan failed as soon as it was followed. Now it goes by the plan."""
     model, _ = with_goal_intention(model_from(RACE), "m.b")
     guarded_model = guarded(model)
     assert oracle_finds_plan(guarded_model, "reach_goal")
@@ -325,15 +303,11 @@ resources:
 """
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="bug 3: `pick` is enabled at start-up, before any plan; the runner gives `m.b` the "
-    "first value that changes the state (1, then 0, then 1, ...), a livelock, where the "
-    "planner and the oracle choose 2 and the operation completes",
-)
 def test_an_automatic_free_choice_made_without_a_plan_lets_the_goal_be_reached() -> None:
-    """Bug 3, part 3 (found by it): the oracle's plan is `pick` choosing 2, then
-    `op.reach_goal`; the engine reports a livelock and ends stuck."""
+    """Bug 3, part 3 (found by it): `pick` is enabled at start-up, before any plan; the
+    runner gave `m.b` the first value that changes the state (1, then 0, then 1, ...), a
+    livelock, and the run ended stuck. Now it chooses a value that lets the automatic
+    transitions rest: 2, as the oracle's plan does (`pick` choosing 2, `op.reach_goal`)."""
     model, name = with_goal_intention(model_from(PICK), "m.b == 2")
     guarded_model = guarded(model)
     assert oracle_finds_plan(guarded_model, "reach_goal")
@@ -357,18 +331,15 @@ resources:
 """
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="bug 4 (the harness): the `when:` fault fires while the plant starts, so its first "
-    "reading has m.a true; the engine takes it before it runs, without a StateChanged event, "
-    "and `run_scenario` keeps the model's m.a false in the states it checks, so `on` (guarded "
-    "by m.a) looks like a violation of `safe`",
-)
-def test_a_reading_taken_before_the_engine_runs_is_in_the_states_checked() -> None:
-    """Found by part 1: the engine's state is safe throughout (m.a, then m.b); the harness
-    reports `m.safe` violated at 0 s. The same fault `at: 0s` shows no violation."""
+def test_a_reading_taken_before_the_engine_runs_is_published_as_a_state_change() -> None:
+    """Bug 4, found by part 1: the `when:` fault fires while the plant starts, so its first
+    reading has m.a true. The engine took it in without a StateChanged event, the harness
+    kept the model's m.a false, and `on` (allowed by m.a) looked like a violation of `safe`."""
     model, name = with_goal_intention(model_from(EARLY), "m.b")
     faults = 'faults:\n  - {when: "!m.a", do: m.e}\n'
     run = run_scenario(model, intents=[name], faults=faults, until=30.0)
     assert run.summary.ok and run.final["m.a"] is True
+    first = run.of(ev.StateChanged)[0]
+    assert isinstance(first, ev.StateChanged) and first.at == 0.0
+    assert first.changes == {"m.a": True}
     assert not run.violations, run.violations
