@@ -36,6 +36,7 @@ from seqplan.operation_planning import OperationPlan, OperationProblem, Operatio
 from seqplan.planning import Mode, Plan, PlanningProblem, PlanResult, PlanStatus
 from seqplan.protocols import CancelToken, OperationPlanner, Planner
 from seqplan.runtime import events as ev
+from seqplan.runtime.commands import CELL, Action, Answer, Command, refused
 from seqplan.runtime.drivers import Driver
 from seqplan.runtime.intentions import IntentionRun
 from seqplan.runtime.plan_check import plan_still_reaches
@@ -144,7 +145,11 @@ class Engine:
 
         self.operation_states: dict[str, str] = {op.name: "idle" for op in model.operations}
         self.blocked: dict[str, str] = {}
-        """Operation → why it waits ("waiting for camera")."""
+        """Operation → why it waits ("waiting for camera", "held by anna: ...")."""
+        self.held: dict[str, str] = {}
+        """Operation → who holds it and why (operator commands)."""
+        self.paused: str | None = None
+        """Who paused the cell and why, while it is paused."""
         self.intentions: list[IntentionRun] = []
         self._numbers = itertools.count(1)
         self._completion_of: dict[str, tuple[str, str | None]] = {}
@@ -168,6 +173,9 @@ class Engine:
             )
             for r in model.resources
         }
+        self._all_controlled = frozenset(
+            t.name for t in self.system.transitions if t.kind is TransitionKind.CONTROLLED
+        )
         self._controlled_of = {
             r.name: frozenset(t.name for t in r.transitions if t.kind is TransitionKind.CONTROLLED)
             for r in model.resources
@@ -209,6 +217,7 @@ class Engine:
         self._storm: tuple[float, int] = (-1.0, 0)
         self._last_heartbeat = -1e9
         self.start_up_seconds = 0.0
+        self._busy_until = 0.0
 
     # the public API ----------------------------------------------------------------------
 
@@ -256,6 +265,40 @@ class Engine:
             self._request("operations", f"intention {name_or_number} cancelled")
         return hit
 
+    def command(self, command: Command) -> Answer:
+        """Carry out an operator's command, or refuse it with the reason and change nothing;
+        either way the answer is published (`CommandAnswered`) with who, what and why."""
+        handlers: dict[Action, Callable[[Command], Answer]] = {
+            Action.HOLD: self._hold,
+            Action.RELEASE: self._release,
+            Action.PAUSE: self._pause,
+            Action.RESUME: self._resume,
+            Action.START: self._start_command,
+            Action.CANCEL: self._cancel_command,
+            Action.RESTART: self._restart,
+            Action.CORRECT: self._correct,
+            Action.CLEAR: self._clear,
+        }
+        answer = handlers[command.action](command)
+        self._publish(
+            ev.CommandAnswered,
+            command=command.action.value,
+            target=command.target or ", ".join(f"{k}={v}" for k, v in command.values.items()),
+            by=command.by,
+            why=command.why,
+            accepted=answer.accepted,
+            changed=answer.changed,
+            refusal=answer.refusal,
+        )
+        if answer.accepted:
+            self._wakeup()
+        return answer
+
+    def expect_until(self, seconds: float) -> None:
+        """Something outside will act until `seconds` of engine time (a command script's
+        last timed command): the run does not end by itself before then."""
+        self._busy_until = max(self._busy_until, seconds)
+
     def request_stop(self, reason: str = "stop requested") -> None:
         """Stop cleanly (SEMANTICS §9): from a signal handler or the dashboard."""
         if self._stopping is None:
@@ -286,6 +329,134 @@ class Engine:
     def operation_of(self, transition: str) -> str | None:
         found = self._completion_of.get(transition)
         return None if found is None else found[0]
+
+    # operator commands -----------------------------------------------------------------
+
+    @staticmethod
+    def _who(command: Command) -> str:
+        return f"by {command.by}" + (f": {command.why}" if command.why else "")
+
+    def _unknown_operation(self, name: str) -> Answer | None:
+        if name in self.operation_states:
+            return None
+        known = ", ".join(self.operation_states) or "none"
+        return refused(f"no operation '{name}' (the model has: {known})")
+
+    def _hold(self, command: Command) -> Answer:
+        op = command.target
+        if (unknown := self._unknown_operation(op)) is not None:
+            return unknown
+        if op in self.held:
+            return refused(f"{op} is already held ({self.held[op]})")
+        self.held[op] = self._who(command)
+        if self.operation_states[op] != "executing":
+            return Answer(True, (f"{op} held: it does not start until released",))
+        self._update_blocked()
+        self._quiet = True  # what only it used comes to rest
+        self._request("transitions", f"operation {op} held")
+        return Answer(True, (f"{op} held: blocked, no longer planned for",))
+
+    def _release(self, command: Command) -> Answer:
+        op = command.target
+        if (unknown := self._unknown_operation(op)) is not None:
+            return unknown
+        if op not in self.held:
+            held = ", ".join(self.held) or "none"
+            return refused(f"{op} is not held (held: {held})")
+        del self.held[op]
+        self._update_blocked()
+        if self.operation_states[op] == "executing":
+            self._request("transitions", f"operation {op} released")
+        else:
+            self._start_ready()
+        return Answer(True, (f"{op} released",))
+
+    def _pause(self, command: Command) -> Answer:
+        if command.target != CELL:
+            return refused(f"only the whole cell pauses (pause: {CELL}), not '{command.target}'")
+        if self.paused is not None:
+            return refused(f"the cell is already paused ({self.paused})")
+        self.paused = self._who(command)
+        return Answer(True, ("the cell paused: no new controlled steps, effects still watched",))
+
+    def _resume(self, command: Command) -> Answer:
+        if command.target != CELL:
+            return refused(f"only the whole cell resumes (resume: {CELL}), not '{command.target}'")
+        if self.paused is None:
+            return refused("the cell is not paused")
+        self.paused = None
+        self._request("transitions", "the cell resumed")
+        return Answer(True, ("the cell resumed",))
+
+    def _start_command(self, command: Command) -> Answer:
+        try:
+            run = self.start_intention(command.target)
+        except UnknownIntention as error:
+            return refused(str(error))
+        return Answer(True, (f"{run.label} started ({run.state})",))
+
+    def _cancel_command(self, command: Command) -> Answer:
+        target: str | int = command.target
+        if command.target.startswith("#") and command.target[1:].isdigit():
+            target = int(command.target[1:])
+        unfinished = [
+            r.label for r in self.intentions if not r.finished and target in (r.name, r.number)
+        ]
+        if not self.cancel_intention(target, f"cancelled {self._who(command)}"):
+            return refused(f"no unfinished intention {command.target} to cancel")
+        return Answer(True, tuple(f"{label} cancelled" for label in unfinished))
+
+    def _restart(self, command: Command) -> Answer:
+        if not any(i.name == command.target for i in self.model.intentions):
+            return self._start_command(command)  # refused there, with the model's intentions
+        cancelled: tuple[str, ...] = ()
+        if any(r.name == command.target and not r.finished for r in self.intentions):
+            cancelled = self._cancel_command(command).changed
+        return Answer(True, cancelled + self._start_command(command).changed)
+
+    def _correct(self, command: Command) -> Answer:
+        problems = []
+        for name, value in command.values.items():
+            variable = self.model.variables.get(name)
+            if variable is None:
+                problems.append(f"no variable {name}")
+            elif variable.kind not in (VarKind.ESTIMATED, VarKind.DECISION):
+                problems.append(
+                    f"{name} is a {variable.kind.value} variable (corrections are for estimated "
+                    "and decision variables: the plant reports measured ones, the controller "
+                    "sets goal ones)"
+                )
+            elif not variable.domain.contains(value):
+                problems.append(f"{value!r} is not a value of {name} ({variable.domain})")
+        if problems or not command.values:
+            return refused("; ".join(problems) or "nothing to correct")
+        state = dict(self.runner.state)
+        changes = {n: v for n, v in command.values.items() if state[n] != v}
+        if not changes:
+            return Answer(True, ("nothing to change: the values were already so",))
+        state.update(changes)
+        self.runner = replace(self.runner, state=state)
+        self._publish(ev.StateChanged, changes=changes)
+        decisions = {d.name for d in self.model.decisions}
+        level = "operations" if decisions & changes.keys() else "transitions"
+        self._request(level, "corrected: " + ", ".join(changes))
+        if self._started:
+            self._update_intentions()
+        return Answer(True, tuple(f"{n} := {v}" for n, v in changes.items()))
+
+    def _clear(self, command: Command) -> Answer:
+        effect = command.target
+        failed = self.runner.failed_names
+        if effect not in failed:
+            shown = ", ".join(sorted(failed)) or "none"
+            return refused(f"{effect} has not failed (failed effects: {shown})")
+        kept = tuple(f for f in self.runner.failed if f.name != effect)
+        self.runner = replace(self.runner, failed=kept)
+        self._publish(ev.EffectCleared, effect=effect)
+        self._request("transitions", f"effect {effect} cleared")
+        if self._recheck_now is not None:
+            self._recheck_now.set()
+        return Answer(True, (f"{effect} cleared: planned with again",))
 
     # running -----------------------------------------------------------------------------
 
@@ -374,6 +545,7 @@ class Engine:
         first = {n: v for n, v in self.runner.state.items() if v != initial[n]}
         if first:  # the first readings, where they differ from the model's initial values
             self._publish(ev.StateChanged, changes=first)
+        self._publish(ev.EngineStarted)
         self._send_goals(
             {
                 n: v
@@ -463,7 +635,7 @@ class Engine:
         now = self.now()
         if until is not None and now >= until:
             return f"reached {until:g} s"
-        if not self.intentions:
+        if not self.intentions or now < self._busy_until:
             return ""
         settled = not self._quiet and not self._planning_busy and not self._wanted()
         if settled and all(r.finished for r in self.intentions):
@@ -478,8 +650,12 @@ class Engine:
         return ""
 
     def _is_stuck(self) -> bool:
+        """Nothing moves and nothing will by itself. A hold or a pause is an operator's, who
+        will release it: not stuck."""
         unfinished = [r for r in self.intentions if not r.finished]
         if not unfinished or self._planning_busy or self._wanted():
+            return False
+        if self.held or self.paused is not None:
             return False
         progress = self.runner.progress
         return progress is None or progress.finished
@@ -523,9 +699,10 @@ class Engine:
         self._check_availability(now)
         updates, self._updates = self._updates, {}
         before = self.runner.state
-        result = tick(
-            self.system, self.runner, updates, now, disabled=self._switched_off_controlled()
-        )
+        disabled = self._switched_off_controlled()
+        if self.paused is not None:
+            disabled = self._all_controlled
+        result = tick(self.system, self.runner, updates, now, disabled=disabled)
         self.runner = result.runner
         self._publish_tick(result, before)
         self._send_goals(result.goals)
@@ -705,11 +882,15 @@ class Engine:
         return frozenset().union(*(self._controlled_of[r] for r in self.unavailable))
 
     def _update_blocked(self) -> None:
-        """Executing operations that use an unavailable resource are blocked; an operation
-        that is not executing waits for nothing."""
+        """Executing operations that are held, or use an unavailable resource, are blocked;
+        an operation that is not executing waits for nothing."""
         for op, state in self.operation_states.items():
             missing = sorted(self._uses[op] & self.unavailable)
-            why = f"waiting for {', '.join(missing)}" if missing and state == "executing" else ""
+            why = ""
+            if state == "executing" and op in self.held:
+                why = f"held {self.held[op]}"
+            elif state == "executing" and missing:
+                why = f"waiting for {', '.join(missing)}"
             self._set_blocked(op, why)
 
     def _set_blocked(self, op: str, why: str) -> None:
@@ -788,7 +969,7 @@ class Engine:
         self._publish(ev.OperationChanged, operation=op, before=before, after=state, reason=reason)
         if state != "executing":
             self._set_blocked(op, "")
-        elif self._uses[op] & self.unavailable:
+        elif self._uses[op] & self.unavailable or op in self.held:
             self._update_blocked()
 
     def _operation_completed(self, op: str, variant: str | None) -> None:
@@ -837,7 +1018,7 @@ class Engine:
             return
         started = []
         for index, op in self.schedule.ready_starts():
-            if self.operation_states[op] != "idle":
+            if self.operation_states[op] != "idle" or op in self.held:
                 continue
             if not holds(self.model.operation(op).pre, self.runner.state):
                 self._request("operations", f"the precondition of {op} does not hold")

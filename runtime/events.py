@@ -196,6 +196,28 @@ class EngineError(Event):
 
 
 @dataclass(frozen=True)
+class EngineStarted(Event):
+    """Drivers started, planners built, first readings taken: the engine runs from now."""
+
+    kind: ClassVar[str] = "started"
+
+
+@dataclass(frozen=True)
+class CommandAnswered(Event):
+    """An operator's command (SEMANTICS §7): who gave it, what, why, and the answer: what
+    it changed, or why it was refused (nothing changed then)."""
+
+    command: str = ""
+    target: str = ""
+    by: str = ""
+    why: str = ""
+    accepted: bool = True
+    changed: tuple[str, ...] = ()
+    refusal: str = ""
+    kind: ClassVar[str] = "command"
+
+
+@dataclass(frozen=True)
 class EngineStopped(Event):
     reason: str = ""
     kind: ClassVar[str] = "stopped"

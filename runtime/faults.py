@@ -19,28 +19,20 @@ state holds (`when`). Mistakes are reported like a model's: file, line, column, 
 
 from __future__ import annotations
 
-import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ruamel.yaml import YAML
 from ruamel.yaml.comments import CommentedMap, CommentedSeq
-from ruamel.yaml.error import MarkedYAMLError
 
 from seqplan.domains import Value
-from seqplan.durations import DurationError, parse_duration
-from seqplan.errors import ErrorSink, Location, ModelErrors
+from seqplan.errors import Location
 from seqplan.expr import Expr
-from seqplan.loader import _Reader as _ModelReader
 from seqplan.model import Model, TransitionKind, VarKind
-from seqplan.query import parse_assignment, resolve_predicate
+from seqplan.runtime.script_reader import ScriptReader, parse_script, read_script
 
 ACTIONS = ("drop", "delay", "freeze", "set", "do")
-
-_ZERO = re.compile(r"\s*0+(\.0*)?\s*(ms|s|min)?\s*\Z")
-"""`at: 0`, `0s`, `0ms`: a fault that fires at the start (other durations must be > 0)."""
 
 
 @dataclass(frozen=True)
@@ -78,66 +70,20 @@ class FaultScript:
 
 def load_faults(path: str | Path, model: Model) -> FaultScript:
     """Read a fault script for `model`; raises `ModelErrors` with every mistake located."""
-    file = str(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ModelErrors.single("no such file", Location(file)) from None
-    except IsADirectoryError:
-        raise ModelErrors.single("is a directory, not a fault script", Location(file)) from None
-    except UnicodeDecodeError as error:
-        message = f"not a text file: the byte 0x{error.object[error.start]:02x} is not UTF-8"
-        raise ModelErrors.single(message, Location(file)) from None
-    except OSError as error:
-        message = f"cannot read the fault script: {error.strerror or error}"
-        raise ModelErrors.single(message, Location(file)) from None
-    return load_faults_text(text, model, file)
+    return load_faults_text(read_script(path, "a fault script"), model, str(path))
 
 
 def load_faults_text(text: str, model: Model, file: str = "<faults>") -> FaultScript:
     reader = _Reader(text, file, model)
-    yaml = YAML(typ="rt", pure=True)
-    yaml.preserve_quotes = True  # to find a condition's characters in the file again
-    yaml.version = (1, 2)
-    try:
-        root = yaml.load(text)
-    except MarkedYAMLError as error:
-        mark = error.problem_mark
-        where = reader.at(mark.line, mark.column) if mark is not None else Location(file)
-        raise ModelErrors.single(f"not valid YAML: {error.problem}", where) from None
-    script = reader.script(root)
+    script = reader.script(parse_script(text, reader))
     reader.sink.raise_if_any()
     return script
 
 
-class _Reader:
+class _Reader(ScriptReader):
     def __init__(self, text: str, file: str, model: Model) -> None:
-        self.lines = text.splitlines()
-        self.file = file
-        self.model = model
-        self.sink = ErrorSink()
-        self.locator = _ModelReader(text, file)
-        """The model loader's reader, for where an expression's characters stand."""
+        super().__init__(text, file, model)
         self.effects = {t.name for t in model.all_transitions if t.kind is TransitionKind.EFFECT}
-
-    def at(self, line: int, column: int, width: int = 1) -> Location:
-        snippet = self.lines[line] if 0 <= line < len(self.lines) else None
-        return Location(
-            self.file, line + 1, column + 1, snippet, column + 1 if snippet else None, width
-        )
-
-    def key_at(self, mapping: CommentedMap, key: str) -> Location:
-        line, column = mapping.lc.key(key)
-        return self.at(line, column, len(key))
-
-    def value_at(self, mapping: CommentedMap, key: str) -> Location:
-        line, column = mapping.lc.value(key)
-        value = mapping[key]
-        width = len(str(value)) if isinstance(value, str | int | float) else 1
-        return self.at(line, column, width)
-
-    def error(self, message: str, where: Location, path: str) -> None:
-        self.sink.add(message, where, path)
 
     def script(self, root: Any) -> FaultScript:
         if root is None:
@@ -169,15 +115,6 @@ class _Reader:
                     if fault is not None:
                         faults.append(fault)
         return FaultScript(delays, tuple(faults))
-
-    def duration(self, mapping: CommentedMap, key: str, path: str) -> float | None:
-        if key == "at" and _ZERO.match(str(mapping[key])):
-            return 0.0  # a fault may fire at the start
-        try:
-            return parse_duration(str(mapping[key]))
-        except DurationError as error:
-            self.error(str(error), self.value_at(mapping, key), path)
-            return None
 
     def delays(self, node: Any, root: CommentedMap) -> Delays:
         if not isinstance(node, CommentedMap):
@@ -285,7 +222,9 @@ class _Reader:
         elif action == "freeze":
             target = self.resource(item, path)
         else:
-            values = self.assignments(item, path)
+            values = self.assignments(
+                item, "set", path, (VarKind.MEASURED,), "the world changes measured variables only"
+            )
         return Fault(action, target, values, at, when, seconds, where)
 
     def effect(self, item: CommentedMap, key: str, path: str) -> str:
@@ -321,63 +260,3 @@ class _Reader:
                 f"{path}.freeze",
             )
         return name
-
-    def assignments(self, item: CommentedMap, path: str) -> dict[str, Value]:
-        node = item["set"]
-        if not isinstance(node, CommentedMap):
-            self.error(
-                "`set:` maps measured variables to values, like {conveyor.s2: false}",
-                self.value_at(item, "set"),
-                f"{path}.set",
-            )
-            return {}
-        found: dict[str, Value] = {}
-        for key in node:
-            raw = node[key]
-            text = f"{key}={'true' if raw is True else 'false' if raw is False else raw}"
-            where = self.key_at(node, str(key))
-            try:
-                name, value = parse_assignment(self.model, text, "set")
-            except ModelErrors as errors:
-                for error in errors:
-                    loc = error.location
-                    on_value = loc is not None and (loc.caret or 1) > len(str(key)) + 1
-                    at = self.value_at(node, key) if on_value else where
-                    self.error(error.message, at, f"{path}.set.{key}")
-                continue
-            if self.model.variables[name].kind is not VarKind.MEASURED:
-                self.error(
-                    f"{name} is a {self.model.variables[name].kind.value} variable: the "
-                    "world changes measured variables only",
-                    where,
-                    f"{path}.set.{key}",
-                )
-                continue
-            found[name] = value
-        return found
-
-    def condition(self, item: CommentedMap, path: str) -> Expr | None:
-        value = item["when"]
-        where = self.value_at(item, "when")
-        if isinstance(value, bool):  # `when: true` is YAML's boolean
-            value = "true" if value else "false"
-        elif not isinstance(value, str):
-            self.error(
-                'a condition is an expression over the model\'s variables, like "conveyor.s2"',
-                where,
-                path,
-            )
-            return None
-        text = str(value)
-        try:
-            return resolve_predicate(self.model, text, self.file)
-        except ModelErrors as errors:
-            src = self.locator.src(value, where)  # each character where it stands in the file
-            for error in errors:
-                loc = error.location
-                if loc is None or loc.caret is None:
-                    self.error(error.message, where, path)
-                    continue
-                start = loc.caret - 1
-                self.error(error.message, src.locate((start, start + loc.width)), path)
-            return None

@@ -18,6 +18,7 @@ from seqplan.loader import load_model, load_model_text
 from seqplan.model import Model
 from seqplan.runtime import events as ev
 from seqplan.runtime.clock import virtual_event_loop
+from seqplan.runtime.command_script import load_commands_text
 from seqplan.runtime.discrete_plant import DiscretePlant
 from seqplan.runtime.engine import Engine, Summary
 from seqplan.runtime.faults import load_faults_text
@@ -94,16 +95,19 @@ def run_scenario(
     *,
     intents: Sequence[str] = (),
     faults: str = "",
+    commands: str = "",
     actions: Sequence[tuple[float, Action]] = (),
     until: float | None = 600.0,
     seed: int = 0,
 ) -> Scenario:
     """Run `model` (guards are extracted here) with the intentions `intents` (default: the
-    model's `start: true` ones), the fault script text `faults` and engine calls at given
-    times (`actions`), in virtual time."""
+    model's `start: true` ones), the fault script text `faults`, the command script text
+    `commands` and engine calls at given times (`actions`), in virtual time."""
     model = guarded(model)
     script = load_faults_text(faults, model, "<faults>") if faults else None
     engine, plant = build_engine(model, (), script, seed=seed, virtual=True)
+    if commands:
+        load_commands_text(commands, model, "<commands>").attach(engine)
     recorded: list[ev.Event] = []
     system = System(model)
     states: list[Mapping[str, Value]] = []

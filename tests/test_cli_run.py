@@ -501,3 +501,34 @@ def test_a_signal_in_real_time_brings_the_cell_to_rest(
     assert "Errors: none" in out  # in particular, the quiet state was reached
     with pytest.raises(ProcessLookupError):  # no process of its group is left
         os.killpg(group, 0)
+
+
+def test_a_command_script_holds_and_releases_and_each_answer_is_printed() -> None:
+    """The script of docs/examples/shift.yaml, as docs/cli.md shows it."""
+    commands = "docs/examples/shift.yaml"
+    result = run("examples/conveyor.yaml", *CONVEYOR_GOAL, "--virtual", "--commands", commands)
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.splitlines()
+    assert (
+        "     0.20 s  command hold move by anna (misplaced): move held: blocked, no longer "
+        "planned for" in lines
+    )
+    assert "     2.00 s  command release move by anna: move released" in lines
+    assert (
+        "     3.00 s  command release move by operator: refused: move is not held (held: none)"
+        in lines
+    )
+    assert 3.0 <= ended_after(result.stdout) < 4.0  # it waits for the last timed command
+
+
+def test_a_bad_command_script_is_located_and_nothing_runs(tmp_path: Path) -> None:
+    commands = tmp_path / "shift.yaml"
+    commands.write_text("commands:\n  - {at: 1s, hold: lift}\n  - {at: 2s, pause: belt}\n")
+    lines = bad_input(
+        run("examples/conveyor.yaml", *CONVEYOR_GOAL, "--virtual", "--commands", str(commands))
+    )
+    text = "\n".join(lines)
+    assert f"{commands}:2:20: commands[0].hold: unknown operation 'lift' (the model's: move)" in (
+        text
+    )
+    assert f"{commands}:3:21: commands[1].pause: `pause:` takes `cell` (the whole cell)" in text

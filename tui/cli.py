@@ -356,6 +356,11 @@ def guards(model: str, as_json: bool) -> None:
 @click.option("--goal", metavar="EXPR", help="Run one ad-hoc intention for this goal.")
 @click.option("--faults", type=click.Path(dir_okay=False), help="A fault script (YAML).")
 @click.option(
+    "--commands",
+    type=click.Path(dir_okay=False),
+    help="A script of operator commands (YAML): hold, release, pause, correct, clear, ...",
+)
+@click.option(
     "--until",
     "until",
     default="done",
@@ -388,6 +393,7 @@ def run(
     intents: tuple[str, ...],
     goal: str | None,
     faults: str | None,
+    commands: str | None,
     until: str,
     speed: float | None,
     virtual: bool,
@@ -402,7 +408,9 @@ def run(
         raise click.UsageError("give --intent or --goal, not both")
     limit = None if until == "done" else _duration(until)
     rate = 1.0 if speed is None else speed
-    options = RunOptions(intents, goal, faults, limit, rate, virtual, seed, log, as_json)
+    options = RunOptions(
+        intents, goal, faults, limit, rate, virtual, seed, log, as_json, commands=commands
+    )
     sys.exit(run_model(load_model(Path(model)), options))
 
 

@@ -31,6 +31,7 @@ from seqplan.errors import Location, ModelError, ModelErrors
 from seqplan.model import Model
 from seqplan.runtime import events as ev
 from seqplan.runtime.clock import scaled_event_loop, virtual_event_loop
+from seqplan.runtime.command_script import CommandScript, load_commands
 from seqplan.runtime.discrete_plant import DiscretePlant
 from seqplan.runtime.engine import Engine, Summary
 from seqplan.runtime.event_log import EventLogger
@@ -53,11 +54,21 @@ class RunOptions:
     seed: int = 0
     log: str | None = None
     as_json: bool = False
+    commands: str | None = None
 
 
-def prepare(model: Model, options: RunOptions) -> tuple[Model, list[str], FaultScript]:
-    """The guarded model to run, the intentions to start and the fault script; every
-    mistake is `ModelErrors` (exit 2) before anything runs."""
+@dataclass(frozen=True)
+class Prepared:
+    model: Model
+    """Guarded, with the ad-hoc intention of `--goal`."""
+    intents: list[str]
+    faults: FaultScript
+    commands: CommandScript
+
+
+def prepare(model: Model, options: RunOptions) -> Prepared:
+    """The guarded model to run, the intentions to start, the fault and command scripts;
+    every mistake is `ModelErrors` (exit 2) before anything runs."""
     names = list(options.intents)
     if options.goal is not None:
         model, name = with_goal_intention(model, options.goal)
@@ -90,7 +101,10 @@ def prepare(model: Model, options: RunOptions) -> tuple[Model, list[str], FaultS
             Location(model.source or f"model {model.name}"),
         )
     script = FaultScript() if options.faults is None else load_faults(options.faults, model)
-    return guarded(model), names, script
+    commands = (
+        CommandScript() if options.commands is None else load_commands(options.commands, model)
+    )
+    return Prepared(guarded(model), names, script, commands)
 
 
 def build_engine(
@@ -116,11 +130,16 @@ def run_model(model: Model, options: RunOptions, out: IO[str] | None = None) -> 
     """Run and report; the exit code."""
     stream = out or sys.stdout
     try:
-        runnable, names, script = prepare(model, options)
+        prepared = prepare(model, options)
         log = _open_log(options.log)
         engine, _ = build_engine(
-            runnable, names, script, seed=options.seed, virtual=options.virtual
+            prepared.model,
+            prepared.intents,
+            prepared.faults,
+            seed=options.seed,
+            virtual=options.virtual,
         )
+        prepared.commands.attach(engine)
     except KeyboardInterrupt:  # Ctrl-C before anything ran: nothing to bring to rest
         print("interrupted before the run started", file=sys.stderr)
         return EXIT_INTERRUPTED
@@ -245,6 +264,10 @@ def describe(event: ev.Event) -> str | None:
         return f"unexpected: {event.variable} {_value(event.before)} → {_value(event.after)}"
     if isinstance(event, ev.AvailabilityChanged):
         return f"resource {event.resource} {'is back' if event.available else 'is unavailable'}"
+    if isinstance(event, ev.CommandAnswered):
+        who = f" by {event.by}" + (f" ({event.why})" if event.why else "")
+        answer = "; ".join(event.changed) if event.accepted else f"refused: {event.refusal}"
+        return f"command {event.command} {event.target}{who}: {answer}"
     if isinstance(event, ev.EngineError):
         return f"error: {event.message}"
     if isinstance(event, ev.EngineStopped):
