@@ -8,6 +8,7 @@ raises one `ModelErrors`, so a user fixes a file in one pass instead of one erro
 
 from __future__ import annotations
 
+import unicodedata
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, replace
 
@@ -70,11 +71,14 @@ class ModelError(SeqplanError):
         if self.path:
             head.append(self.path)
         head.append(self.message)
-        lines = [": ".join(head)]
+        lines = [visible(": ".join(head))[0]]
         loc = self.location
         if loc is not None and loc.snippet is not None and loc.caret is not None:
-            lines.append(f"    {loc.snippet}")
-            lines.append("    " + " " * (loc.caret - 1) + "^" * loc.width)
+            shown, starts = visible(loc.snippet)
+            first = starts[min(loc.caret - 1, len(starts) - 1)]
+            last = starts[min(loc.caret - 1 + loc.width, len(starts) - 1)]
+            lines.append(f"    {shown}")
+            lines.append("    " + " " * first + "^" * max(1, last - first))
         return "\n".join(lines)
 
     def __str__(self) -> str:
@@ -104,6 +108,34 @@ class ModelErrors(SeqplanError):
         if hidden > 0:
             shown.append(f"... and {hidden} more error{'s' if hidden > 1 else ''}")
         return "\n".join(shown)
+
+
+TAB_WIDTH = 8
+
+
+def visible(text: str) -> tuple[str, list[int]]:
+    """`text` as a terminal shows it faithfully, and where each character starts in it.
+
+    Tabs become spaces (so carets stay under what they point at), and characters a terminal
+    shows as nothing or as something else (control and format characters: U+0000, U+200B,
+    U+202E, ...) become `<U+XXXX>`, so that a message never hides what is wrong. The list has
+    one more entry than `text`: where a caret after its end goes.
+    """
+    shown: list[str] = []
+    starts: list[int] = []
+    column = 0
+    for char in text:
+        starts.append(column)
+        if char == "\t":
+            piece = " " * (TAB_WIDTH - column % TAB_WIDTH)
+        elif unicodedata.category(char) in ("Cc", "Cf", "Cs", "Co", "Cn", "Zl", "Zp"):
+            piece = f"<U+{ord(char):04X}>"
+        else:
+            piece = char
+        shown.append(piece)
+        column += len(piece)
+    starts.append(column)
+    return "".join(shown), starts
 
 
 def _reading_order(error: ModelError) -> tuple[str, int, int]:

@@ -7,16 +7,30 @@ error of the file is collected and raised together as one `ModelErrors`.
 
 from __future__ import annotations
 
+import bisect
 import difflib
-from collections.abc import Callable
+import re
+import unicodedata
+import warnings
+from collections.abc import Callable, Iterable
 from functools import partial
 from pathlib import Path
 from typing import Any
 
 from ruamel.yaml import YAML
 from ruamel.yaml.comments import CommentedMap, CommentedSeq, TaggedScalar
-from ruamel.yaml.error import MarkedYAMLError, YAMLError
+from ruamel.yaml.error import MarkedYAMLError, MarkedYAMLFutureWarning, YAMLError
+from ruamel.yaml.events import (
+    AliasEvent,
+    CollectionEndEvent,
+    CollectionStartEvent,
+    Event,
+    NodeEvent,
+    ScalarEvent,
+    SequenceStartEvent,
+)
 from ruamel.yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
+from ruamel.yaml.reader import ReaderError
 from ruamel.yaml.scalarstring import (
     DoubleQuotedScalarString,
     FoldedScalarString,
@@ -107,6 +121,32 @@ _YAML_INDICATORS = {
     "`": "a reserved character",
 }
 
+MAX_YAML_DEPTH = 50
+"""How deeply lists and mappings may nest; a model needs about six levels. Deeper documents
+would exhaust the stack of ruamel.yaml's composer and of the reader."""
+
+MAX_ALIAS_VALUES = 100_000
+"""How many values aliases may add to a document when expanded: enough for any sharing a model
+needs, far below what makes an alias bomb (each level repeating the last) take minutes."""
+
+_CORE_TAGS = frozenset(
+    {None, "!"}
+    | {f"tag:yaml.org,2002:{t}" for t in ("str", "int", "float", "bool", "null", "map", "seq")}
+)
+"""The tags a model may carry: YAML 1.2's core schema. Any other tag (`!!omap`, `!!set`,
+`!!binary`, `!!python/...`) would build a value the reader has no meaning for."""
+
+_BAD_CHARACTERS = re.compile(
+    "[\x00-\x08\x0b\x0c\x0e-\x1f\x7f-\x9f\u2028\u2029\u202a-\u202e\u2066-\u2069"
+    "\ufffe\uffff\ud800-\udfff]"
+)
+"""Characters a model file may not contain: the ones YAML forbids (control characters), the
+ones ruamel.yaml takes for line breaks where editors do not (U+0085, U+2028, U+2029), which
+would shift every line number after them, and the bidirectional overrides and isolates that
+make a text display differently from what it says."""
+
+_LINE_BREAK = re.compile("\r\n|\r|\n")
+
 _QUOTE_HINT = "quote it: YAML reads an unquoted {what} as {reading}"
 
 
@@ -162,7 +202,8 @@ class _Reader:
     def __init__(self, text: str, file: str) -> None:
         self.text = text
         self.file = file
-        self.lines = text.splitlines()
+        self.lines = _LINE_BREAK.split(text)  # YAML's line breaks, once U+2028 & co are out
+        self.line_starts = [0, *(m.end() for m in _LINE_BREAK.finditer(text))]
         self.sink = ErrorSink()
         self.broken: set[str] = set()
         self.complex_keys = False
@@ -175,6 +216,11 @@ class _Reader:
         return Location(
             self.file, line + 1, column + 1, snippet, column + 1 if snippet else None, width
         )
+
+    def at_index(self, index: int, width: int = 1) -> Location:
+        """The location of the character at `index` in the text."""
+        line = bisect.bisect_right(self.line_starts, index) - 1
+        return self.at(line, index - self.line_starts[line], width)
 
     def key_at(self, mapping: CommentedMap, key: Any) -> Location:
         try:
@@ -324,18 +370,19 @@ class _Reader:
     # the document ------------------------------------------------------------------------
 
     def read(self) -> DraftModel | None:
-        try:
-            self.duplicate_keys(_yaml().compose(self.text), "")
-            if self.complex_keys:  # ruamel.yaml cannot build such a mapping
-                return None
-            yaml = _yaml()
-            yaml.allow_duplicate_keys = True  # reported above, every one of them
-            root = yaml.load(self.text)
-        except MarkedYAMLError as error:
-            self.yaml_error(error)
+        if not self.characters() or not self.events():
             return None
-        except YAMLError as error:
-            self.error(f"not valid YAML: {error}", Location(self.file), "")
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("error", MarkedYAMLFutureWarning)
+                self.duplicate_keys(_yaml().compose(self.text), "")
+                if self.complex_keys:  # ruamel.yaml cannot build such a mapping
+                    return None
+                yaml = _yaml()
+                yaml.allow_duplicate_keys = True  # reported above, every one of them
+                root = yaml.load(self.text)
+        except (YAMLError, MarkedYAMLFutureWarning) as error:
+            self.yaml_error(error)
             return None
         except (IndexError, ValueError):  # ruamel.yaml fails on some "numbers" (`-_`, `._`)
             self.bad_number(_yaml().compose(self.text))
@@ -375,6 +422,129 @@ class _Reader:
         if "fairness" in root:
             self.fairness(root, draft)
         return draft
+
+    def characters(self) -> bool:
+        """Whether the text is free of the characters a model may not contain (each reported)."""
+        for found, match in enumerate(_BAD_CHARACTERS.finditer(self.text)):
+            if found == 20:  # a binary file: the first ones tell enough
+                break
+            char = match.group()
+            code = f"U+{ord(char):04X}"
+            name = unicodedata.name(char, "")
+            described = f"{code} ({name})" if name else f"{code} (a control character)"
+            if char in "\x85\u2028\u2029":
+                why = "YAML readers disagree on whether it ends a line; use a plain line break"
+            elif "\u202a" <= char <= "\u202e" or "\u2066" <= char <= "\u2069":
+                why = "it makes the text display differently from what it says; remove it"
+            else:
+                why = "YAML allows only tabs, line breaks and printable characters; remove it"
+            message = f"the character {described} is not allowed in a model file: {why}"
+            self.error(message, self.at_index(match.start()), "")
+        return not self.sink.errors
+
+    def events(self) -> bool:
+        """Whether the document is safe to compose: not nested too deeply, no recursive alias,
+        no alias bomb, no anchor defined twice, no tag outside the core schema.
+
+        ruamel.yaml's parser reads events without recursion, so this pass bounds the work
+        that the recursive composer, the reader and every walk over the document do later.
+        """
+        try:
+            return self.scan(_yaml().parse(self.text))
+        except (YAMLError, MarkedYAMLFutureWarning) as error:
+            self.yaml_error(error)
+            return False
+
+    def scan(self, events: Iterable[Event]) -> bool:
+        open_sizes: list[int] = [0]  # the values in each open collection, aliases expanded
+        open_anchors: list[str | None] = []
+        anchors: dict[str, tuple[int, int, int | None]] = {}  # line, column, size when closed
+        written = added = 0
+        for event in events:
+            mark = event.start_mark
+            if (
+                isinstance(event, NodeEvent)
+                and not isinstance(event, AliasEvent)
+                and event.anchor is not None
+            ):
+                first = anchors.get(event.anchor)
+                if first is not None:
+                    self.error(
+                        f"the anchor '&{event.anchor}' is defined twice (first at line"
+                        f" {first[0] + 1}, column {first[1] + 1}); give each anchor its own name",
+                        self.at(mark.line, mark.column, len(event.anchor) + 1),
+                        "",
+                    )
+                    return False
+            if isinstance(event, ScalarEvent | CollectionStartEvent):
+                tag = event.tag
+                if tag not in _CORE_TAGS and not (
+                    isinstance(event, ScalarEvent) and str(tag).startswith("!")
+                ):  # a local tag on a scalar is usually `!x` written unquoted: reported later
+                    shown = str(tag).replace("tag:yaml.org,2002:", "!!")
+                    kind = (
+                        "a list"
+                        if isinstance(event, SequenceStartEvent)
+                        else "a mapping"
+                        if isinstance(event, CollectionStartEvent)
+                        else "text"
+                    )
+                    self.error(
+                        f"the tag '{shown}' has no meaning in a model file; write {kind}"
+                        " without it (an expression that starts with '!' must be quoted)",
+                        self.at(mark.line, mark.column),
+                        "",
+                    )
+                    return False
+                written += 1
+                open_sizes[-1] += 1
+            if isinstance(event, ScalarEvent) and event.anchor is not None:
+                anchors[event.anchor] = (mark.line, mark.column, 1)
+            elif isinstance(event, CollectionStartEvent):
+                if len(open_sizes) > MAX_YAML_DEPTH:
+                    self.error(
+                        f"nested too deeply: more than {MAX_YAML_DEPTH} levels of lists and"
+                        " mappings (a model needs about six)",
+                        self.at(mark.line, mark.column),
+                        "",
+                    )
+                    return False
+                if event.anchor is not None:
+                    anchors[event.anchor] = (mark.line, mark.column, None)
+                open_sizes.append(0)
+                open_anchors.append(event.anchor)
+            elif isinstance(event, CollectionEndEvent) and len(open_sizes) > 1:
+                size = open_sizes.pop()
+                open_sizes[-1] += size
+                anchor = open_anchors.pop()
+                if anchor is not None:
+                    line, column, _ = anchors[anchor]
+                    anchors[anchor] = (line, column, size + 1)
+            elif isinstance(event, AliasEvent):
+                known = anchors.get(str(event.anchor))
+                where = self.at(mark.line, mark.column, len(str(event.anchor)) + 1)
+                if known is None:
+                    continue  # the composer reports an undefined alias, located
+                if known[2] is None:
+                    self.error(
+                        f"the alias '*{event.anchor}' stands inside the value it refers to,"
+                        " which would make that value contain itself; copy the part it needs",
+                        where,
+                        "",
+                    )
+                    return False
+                open_sizes[-1] += known[2]
+                added += known[2]
+                if added > MAX_ALIAS_VALUES:
+                    self.error(
+                        f"aliases expand this document to more than {MAX_ALIAS_VALUES} values"
+                        f" beyond the {written} written; use fewer aliases, or aliases of"
+                        " smaller parts",
+                        where,
+                        "",
+                    )
+                    return False
+        return True
 
     def duplicate_keys(self, node: Node | None, path: str) -> None:
         """Every key written twice in one mapping, with where it was first written."""
@@ -428,10 +598,20 @@ class _Reader:
                 return
         self.error("not valid YAML: a value could not be read", Location(self.file, 1, 1), "")
 
-    def yaml_error(self, error: MarkedYAMLError) -> None:
+    def yaml_error(self, error: YAMLError | MarkedYAMLFutureWarning) -> None:
+        """Any error of ruamel.yaml's as a located message: the one mapping from its marks
+        (and a reader error's character offset) to the file's lines and columns."""
+        if isinstance(error, ReaderError):
+            index = max(0, min(int(error.position), len(self.text)))
+            self.error(f"not valid YAML: {error.reason}", self.at_index(index), "")
+            return
+        if not isinstance(error, MarkedYAMLError | MarkedYAMLFutureWarning):
+            first = str(error).strip().splitlines()[0] if str(error).strip() else "not valid YAML"
+            self.error(f"not valid YAML: {first}", Location(self.file, 1, 1), "")
+            return
         mark = error.problem_mark or error.context_mark
         problem = error.problem or error.context or "not valid YAML"
-        location = self.at(mark.line, mark.column) if mark is not None else Location(self.file)
+        location = Location(self.file, 1, 1) if mark is None else self.at(mark.line, mark.column)
         line = self.lines[mark.line] if mark is not None and mark.line < len(self.lines) else ""
         hint = ""
         value = line.split(": ", 1)[1].lstrip() if ": " in line else line.lstrip("- ")

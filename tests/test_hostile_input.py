@@ -1,0 +1,180 @@
+"""Hostile-but-fair input (issue 14, classes 1-4): deep nesting, huge numbers, small files that
+would make the loader work for minutes, and YAML's odd corners. Each must either work or give
+one located error (file:line:column, what is wrong, what would be right) — never a traceback,
+a raw warning or a minute of work.
+"""
+
+from __future__ import annotations
+
+import time
+import warnings
+from pathlib import Path
+
+import pytest
+
+from seqplan import ModelError, ModelErrors, load_model_text
+from seqplan.errors import visible
+from seqplan.loader import MAX_ALIAS_VALUES, MAX_YAML_DEPTH
+
+EXAMPLES = Path(__file__).parent.parent / "examples"
+CONVEYOR = (EXAMPLES / "conveyor.yaml").read_text(encoding="utf-8")
+
+
+def error_of(text: str) -> ModelError:
+    """The one error loading `text` gives; fails on anything else (a traceback included)."""
+    with pytest.raises(ModelErrors) as raised:
+        load_model_text(text, "m.yaml")
+    errors = list(raised.value)
+    assert len(errors) == 1, raised.value.render()
+    assert errors[0].location is not None and errors[0].location.line is not None
+    assert errors[0].location.column is not None, errors[0].render()
+    return errors[0]
+
+
+def at(error: ModelError) -> tuple[int | None, int | None]:
+    assert error.location is not None
+    return error.location.line, error.location.column
+
+
+# class 1: recursion ------------------------------------------------------------------------
+
+
+def test_a_recursive_alias_is_a_located_error() -> None:
+    error = error_of("model: m\ndoc: &a [*a]\n")
+    assert at(error) == (2, 10)
+    assert "'*a' stands inside the value it refers to" in error.message
+
+
+def test_a_recursive_alias_in_a_mapping_is_a_located_error() -> None:
+    error = error_of("model: m\nresources: &r\n  x: {measured: *r}\n")
+    assert at(error) == (3, 17)
+
+
+def test_yaml_nested_just_deep_enough_loads_and_one_deeper_is_located() -> None:
+    # the document itself is one level, `doc:`'s value the next ones
+    fits = MAX_YAML_DEPTH - 1
+    text = CONVEYOR + "doc: " + "[" * fits + "]" * fits + "\n"
+    assert load_model_text(text, "m.yaml").name == "conveyor"  # `doc` is not kept
+    lines = CONVEYOR.count("\n") + 1
+    deep = CONVEYOR + "doc: " + "[" * 300 + "]" * 300 + "\n"
+    error = error_of(deep)
+    assert at(error) == (lines, 5 + MAX_YAML_DEPTH)  # the bracket that opens level 51
+    assert "nested too deeply" in error.message
+
+
+def test_deep_block_mappings_are_located_too() -> None:
+    text = "".join("  " * i + f"k{i}:\n" for i in range(200))
+    error = error_of(text)
+    assert at(error) == (MAX_YAML_DEPTH + 1, 2 * MAX_YAML_DEPTH + 1)
+
+
+# class 3: runaway work ---------------------------------------------------------------------
+
+
+def bomb(levels: int) -> str:
+    lines = ['l0: &l0 ["x","x","x","x","x","x","x","x","x"]']
+    for i in range(1, levels):
+        lines.append(f"l{i}: &l{i} [" + ",".join([f"*l{i - 1}"] * 9) + "]")
+    return "doc:\n" + "".join(f"  {line}\n" for line in lines)
+
+
+def test_an_alias_bomb_is_stopped_at_once_where_it_goes_too_far() -> None:
+    start = time.monotonic()
+    error = error_of(bomb(9))  # 9**9 values, 300 bytes
+    assert time.monotonic() - start < 2
+    assert "aliases expand this document to more than" in error.message
+    # level 5 adds 9 * 9**5 values, which is the first to pass the limit
+    assert 9**5 * 9 + 9**4 * 9 > MAX_ALIAS_VALUES > 9**4 * 9
+    assert at(error) == (7, 12)
+
+
+def test_aliases_that_share_parts_within_the_limit_still_load() -> None:
+    text = "doc: &t '!motor / motor := true'\n" + CONVEYOR
+    text = text.replace('stop:  "motor / motor := false"', "stop: *t")
+    model = load_model_text(text, "m.yaml")
+    guards = {t.name: t.guard for t in model.all_transitions}
+    assert guards["conveyor.stop"] == guards["conveyor.start"]
+
+
+# class 4: YAML corners ---------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("tag", "kind"), [("!!omap", "a mapping"), ("!!set", "a mapping"), ("!!binary", "text")]
+)
+def test_a_tag_outside_the_core_schema_is_a_located_error(tag: str, kind: str) -> None:
+    value = "aGk=" if tag == "!!binary" else "\n  conveyor: {}"
+    text = f"model: m\nresources: {tag} {value}\n"
+    error = error_of(text)
+    assert at(error) == (2, 12)
+    assert f"the tag '{tag}' has no meaning in a model file; write {kind} without it" in (
+        error.message
+    )
+
+
+def test_omap_of_pairs_is_rejected_as_well() -> None:
+    error = error_of("model: m\noperations: !!omap [{a: {goal: 'true'}}]\n")
+    assert at(error) == (2, 13)
+    assert "'!!omap'" in error.message and "a list" in error.message
+
+
+@pytest.mark.parametrize(
+    ("char", "named"),
+    [
+        ("\x00", "U+0000 (a control character)"),
+        ("\x1b", "U+001B (a control character)"),
+        ("\x7f", "U+007F (a control character)"),
+        ("\u2028", "U+2028 (LINE SEPARATOR)"),
+        ("\x85", "U+0085 (a control character)"),
+        ("\u202e", "U+202E (RIGHT-TO-LEFT OVERRIDE)"),
+    ],
+)
+def test_characters_a_model_may_not_contain_are_located(char: str, named: str) -> None:
+    text = CONVEYOR.replace('"!motor / motor', f'"!mo{char}tor / motor')
+    line = CONVEYOR.splitlines().index('      start: "!motor / motor := true"') + 1
+    error = error_of(text)
+    assert at(error) == (line, 18)
+    assert f"the character {named} is not allowed in a model file" in error.message
+    rendered = error.render()
+    assert char not in rendered and f"<U+{ord(char):04X}>" in rendered
+    snippet, carets = rendered.splitlines()[1:]
+    assert snippet.index("<U+") == carets.index("^")
+
+
+def test_line_separators_do_not_shift_later_lines() -> None:
+    """Before: ruamel.yaml took U+2028 for a line break, every later line number was one off."""
+    text = CONVEYOR.replace("model: conveyor", 'model: "con\u2028veyor"')
+    assert at(error_of(text)) == (CONVEYOR.splitlines().index("model: conveyor") + 1, 12)
+
+
+def test_a_reused_anchor_is_a_located_error_not_a_raw_warning() -> None:
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # a warning would fail the test
+        error = error_of("model: m\ndoc: [&x 1, &x 2]\n")
+    assert at(error) == (2, 13)
+    assert "'&x' is defined twice (first at line 2, column 7)" in error.message
+
+
+def test_invisible_characters_are_shown_and_carets_stay_under_them() -> None:
+    text = CONVEYOR.replace('stop:  "motor / motor', 'stop:  "motor / mo\u200btor')
+    rendered = error_of(text).render()
+    head, snippet, carets = rendered.splitlines()
+    assert "\u200b" not in rendered
+    assert "unexpected character '<U+200B>'" in head
+    assert carets.index("^") == snippet.index("<U+200B>")
+    assert carets.strip() == "^" * len("<U+200B>")
+
+
+def test_carets_stay_under_their_text_after_tabs() -> None:
+    text = CONVEYOR.replace('stop:  "motor / motor := false"', 'stop:  "motor\t/ motr := false"')
+    rendered = error_of(text).render()
+    _, snippet, carets = rendered.splitlines()
+    assert "\t" not in snippet
+    assert snippet[carets.index("^") :].startswith("motr")
+    assert carets.strip() == "^^^^"
+
+
+def test_visible_maps_every_character_to_its_column() -> None:
+    shown, starts = visible("a\tb\u200bc")
+    assert shown == "a       b<U+200B>c"
+    assert starts == [0, 1, 8, 9, 17, 18]
