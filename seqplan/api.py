@@ -18,7 +18,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 from seqplan.compile import compile_model
-from seqplan.domains import BoolDomain, Domain, EnumDomain, RangeDomain, Value
+from seqplan.domains import BoolDomain, Domain, EnumDomain, RangeDomain, Value, range_problem
 from seqplan.draft import (
     DraftIntention,
     DraftLostValue,
@@ -69,12 +69,19 @@ class _Builder:
         self._errors = errors
 
     def _domain(self, domain: DomainLike, where: Location) -> Domain | None:
+        if isinstance(domain, range) and domain.step == 1 and domain.stop > domain.start:
+            domain = RangeDomain(domain.start, domain.stop - 1)
+        if isinstance(domain, RangeDomain):
+            problem = range_problem(domain.low, domain.high)
+            if problem is not None:
+                self._errors.append(ModelError(problem, where))
+                return None
         if isinstance(domain, BoolDomain | EnumDomain | RangeDomain):
             return domain
         if domain is bool:
             return BoolDomain()
         if isinstance(domain, range):
-            if domain.step != 1 or len(domain) == 0:
+            if domain.step != 1 or not domain:
                 self._errors.append(ModelError("a range domain needs step 1 and a value", where))
                 return None
             return RangeDomain(domain.start, domain.stop - 1)

@@ -7,6 +7,28 @@ from dataclasses import dataclass
 Value = bool | int | str
 """A value of some domain: `bool` for booleans, `int` for ranges, `str` for enumerations."""
 
+MAX_INTEGER = 2**31 - 1
+"""The largest integer a model may write (and, negated, the smallest): NuSMV's integers are
+32-bit, and so are those of most PLCs a cell is programmed on (docs/model-format.md)."""
+
+MAX_RANGE_VALUES = 2**16
+"""How many values an integer range may hold: every part of seqplan enumerates a range's
+values somewhere (the BDD encoding, the explicit search, the runner's checks)."""
+
+
+def range_problem(low: int, high: int) -> str | None:
+    """What is wrong with the range `low..high` for a variable, if anything: the one check
+    that the YAML reader and the Python API share."""
+    for bound in (low, high):
+        if abs(bound) > MAX_INTEGER:
+            return f"{bound} is out of range: integers are between {-MAX_INTEGER} and {MAX_INTEGER}"
+    if high - low + 1 > MAX_RANGE_VALUES:
+        return (
+            f"the range {low}..{high} holds {high - low + 1} values, more than the"
+            f" {MAX_RANGE_VALUES} a variable may take; model the quantity more coarsely"
+        )
+    return None
+
 
 @dataclass(frozen=True)
 class BoolDomain:

@@ -39,7 +39,7 @@ from ruamel.yaml.scalarstring import (
 )
 
 from seqplan.compile import compile_model
-from seqplan.domains import BoolDomain, Domain, EnumDomain, RangeDomain, Value
+from seqplan.domains import MAX_INTEGER, BoolDomain, Domain, EnumDomain, RangeDomain, Value
 from seqplan.draft import (
     DraftIntention,
     DraftLostValue,
@@ -588,6 +588,16 @@ class _Reader:
             if not tag.endswith((":int", ":float")) or not isinstance(current.value, str):
                 continue
             text = current.value
+            digits = text.replace("_", "").lstrip("+-0")
+            if len(digits) > 4000:  # past Python's limit for converting a decimal string
+                mark = current.start_mark
+                self.error(
+                    f"the number {text[:12]}...({len(text)} characters) is too large:"
+                    f" integers are between {-MAX_INTEGER} and {MAX_INTEGER}",
+                    self.at(mark.line, mark.column, len(text)),
+                    "",
+                )
+                return
             if not _is_number(text.replace("_", "")):
                 mark = current.start_mark
                 self.error(

@@ -15,7 +15,15 @@ from typing import Literal, cast
 import lark
 from lark import Lark, Token, Transformer, v_args
 
-from seqplan.domains import BoolDomain, Domain, EnumDomain, RangeDomain, Value
+from seqplan.domains import (
+    MAX_INTEGER,
+    BoolDomain,
+    Domain,
+    EnumDomain,
+    RangeDomain,
+    Value,
+    range_problem,
+)
 from seqplan.expr import TRUE, Action, Binary, Const, Expr, Name, Not, Span
 from seqplan.temporal import FNot, Formula, Unary, Until, connect
 
@@ -52,6 +60,13 @@ _TOKEN_HINTS = {
     "ASSIGN": " (':=' assigns: a transition is GUARD / ACTIONS, so actions come after the '/';"
     " to compare, write '==')",
 }
+
+
+MAX_DEPTH = 100
+"""How deeply an expression may nest: operators inside operators, a chain `a && b && ...`
+counting one level per operator. Everything after the parser (resolution, the compiled
+guards, SMV, the SAT and BDD encodings) walks expressions recursively; at this depth all of
+them still work, with room for the guards and specifications they are combined with."""
 
 
 class ExprSyntaxError(Exception):
@@ -295,7 +310,61 @@ def _parse(text: str, start: StartRule) -> object:
         tree = _parser().parse(text, start=start)
     except lark.exceptions.UnexpectedInput as error:
         raise _syntax_error(text, error) from None
+    _check_limits(tree)
     return _ToAst().transform(tree)
+
+
+def _check_limits(tree: lark.Tree[Token]) -> None:
+    """The one place that bounds an expression's depth and its integers, before anything
+    recursive (the transformer included) sees it. lark's LALR parser itself needs no stack."""
+    stack: list[tuple[lark.Tree[Token], int]] = [(tree, 1)]
+    while stack:
+        node, depth = stack.pop()
+        if depth > MAX_DEPTH:
+            raise ExprSyntaxError(
+                f"nested too deeply: more than {MAX_DEPTH} levels of operators; split it into"
+                " several specifications, transitions or variables",
+                node.meta.start_pos,
+            )
+        if node.data == "range_domain":
+            _check_range(node)
+        for child in reversed(node.children):  # the leftmost deepest node is found first
+            if isinstance(child, lark.Tree):
+                stack.append((child, depth + 1))
+            elif isinstance(child, Token) and child.type == "INT":
+                _check_integer(child)
+
+
+def _check_integer(token: Token) -> None:
+    digits = str(token).lstrip("0")
+    if len(digits) > len(str(MAX_INTEGER)) or (digits and int(digits) > MAX_INTEGER):
+        shown = str(token) if len(token) <= 30 else f"{str(token)[:12]}...({len(token)} digits)"
+        raise ExprSyntaxError(
+            f"the integer {shown} is too large: integers are between"
+            f" {-MAX_INTEGER} and {MAX_INTEGER}",
+            token.start_pos or 0,
+            len(token),
+        )
+
+
+def _check_range(node: lark.Tree[Token]) -> None:
+    low, high = (_signed_value(child) for child in node.children)
+    problem = range_problem(low, high)
+    if problem is not None:
+        raise ExprSyntaxError(
+            problem,
+            node.meta.start_pos,
+            node.meta.end_pos - node.meta.start_pos,
+        )
+
+
+def _signed_value(node: object) -> int:
+    assert isinstance(node, lark.Tree)
+    for child in node.children:
+        assert isinstance(child, Token)
+        if child.type == "INT":
+            _check_integer(child)
+    return int("".join(str(t) for t in node.children))
 
 
 def parse_predicate(text: str) -> Expr:

@@ -7,6 +7,7 @@ the text the user typed.
 
 from __future__ import annotations
 
+import re
 from dataclasses import replace
 
 from seqplan.domains import BoolDomain, RangeDomain, Value
@@ -51,6 +52,9 @@ def add_spec(model: Model, name: str, text: str) -> Model:
     return replace(model, specs=(*model.specs, Spec(name, predicate)), forbidden=None)
 
 
+_SMALL_INTEGER = re.compile(r"-?[0-9]{1,18}")
+
+
 def parse_assignment(model: Model, text: str, source: str = "--from") -> tuple[str, Value]:
     """`NAME=VALUE` with a full variable name and a value of its domain."""
     where = Location(source, None, None, text, 1, max(1, len(text)))
@@ -67,8 +71,8 @@ def parse_assignment(model: Model, text: str, source: str = "--from") -> tuple[s
     value: Value = raw
     if isinstance(domain, BoolDomain) and raw in ("true", "false"):
         value = raw == "true"
-    elif isinstance(domain, RangeDomain) and raw.lstrip("-").isdigit():
-        value = int(raw)
+    elif isinstance(domain, RangeDomain) and _SMALL_INTEGER.fullmatch(raw):
+        value = int(raw)  # a longer number is in no range: reported below, not converted
     if not domain.contains(value):
         offset = len(text) - len(text.lstrip()) + text.index("=") + 1
         raise ModelErrors.single(

@@ -11,7 +11,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass
 
-from seqplan.domains import BoolDomain, EnumDomain, RangeDomain, format_value
+from seqplan.domains import MAX_INTEGER, BoolDomain, EnumDomain, RangeDomain, format_value
 from seqplan.draft import Src
 from seqplan.errors import ErrorSink
 from seqplan.expr import (
@@ -241,12 +241,35 @@ class _Check:
         if expr.op in ARITH_OPS:
             left = self.integer(expr.left, expr.op)
             right = self.integer(expr.right, expr.op)
-            return Binary(expr.op, left, right, expr.span), INT
+            result = Binary(expr.op, left, right, expr.span)
+            low, high = self.bounds(result)
+            if max(-low, high) > MAX_INTEGER:
+                reach = high if high > MAX_INTEGER else low
+                raise self.error(
+                    f"{_show(result)} can reach {reach}, beyond the integers a model may use"
+                    f" ({-MAX_INTEGER}..{MAX_INTEGER}); narrow the variables' ranges",
+                    expr.span,
+                )
+            return result, INT
         left, ltyp = self.infer(expr.left)
         self.require_bool(left, ltyp, expr.left)
         right, rtyp = self.infer(expr.right)
         self.require_bool(right, rtyp, expr.right)
         return Binary(expr.op, left, right, expr.span), BoolDomain()
+
+    def bounds(self, expr: Expr) -> tuple[int, int]:
+        """The least and greatest value a resolved integer expression can take, so that no
+        sum a model writes overflows the 32-bit integers of NuSMV (and of a PLC)."""
+        if isinstance(expr, Const):
+            assert isinstance(expr.value, int)
+            return expr.value, expr.value
+        if isinstance(expr, Var):
+            domain = self.r.variables[expr.name].domain
+            assert isinstance(domain, RangeDomain)
+            return domain.low, domain.high
+        assert isinstance(expr, Binary)
+        (a, b), (c, d) = self.bounds(expr.left), self.bounds(expr.right)
+        return (a + c, b + d) if expr.op == "+" else (a - d, b - c)
 
     def integer(self, expr: Expr, op: str) -> Expr:
         resolved, typ = self.infer(expr)

@@ -37,10 +37,11 @@ def _python(expr: Expr) -> str:
         word = " and " if expr.op == "&&" else " or "
         return "(" + word.join(_python(e) for e in _chain(expr, expr.op)) + ")"
     left, right = _python(expr.left), _python(expr.right)
+    # one pair of parentheses a level: Python's parser takes at most 200 nested ones
     if expr.op == "->":
-        return f"((not {left}) or {right})"
-    if expr.op == "<->":
-        return f"(bool({left}) == bool({right}))"
+        return f"(not {left} or {right})"
+    if expr.op == "<->":  # both sides are booleans (the types were checked)
+        return f"({left} == {right})"
     return f"({left} {_PY_OPS[expr.op]} {right})"
 
 

@@ -6,6 +6,8 @@ a raw warning or a minute of work.
 
 from __future__ import annotations
 
+import subprocess
+import sys
 import time
 import warnings
 from pathlib import Path
@@ -13,10 +15,13 @@ from pathlib import Path
 import pytest
 
 from seqplan import ModelError, ModelErrors, load_model_text
+from seqplan.domains import MAX_INTEGER
 from seqplan.errors import visible
 from seqplan.loader import MAX_ALIAS_VALUES, MAX_YAML_DEPTH
+from seqplan.parser import MAX_DEPTH
 
 EXAMPLES = Path(__file__).parent.parent / "examples"
+SEQPLAN = Path(sys.executable).parent / "seqplan"
 CONVEYOR = (EXAMPLES / "conveyor.yaml").read_text(encoding="utf-8")
 
 
@@ -178,3 +183,180 @@ def test_visible_maps_every_character_to_its_column() -> None:
     shown, starts = visible("a\tb\u200bc")
     assert shown == "a       b<U+200B>c"
     assert starts == [0, 1, 8, 9, 17, 18]
+
+
+def deepest_model() -> str:
+    """Every kind of expression at the deepest nesting the parser takes (MAX_DEPTH levels)."""
+    negations = "!" * (MAX_DEPTH - 2) + "flag"  # the transition and its guard are two levels
+    implications = " -> ".join(["motor"] * MAX_DEPTH)  # right-nested: true
+    equivalences = " <-> ".join(["motor"] * MAX_DEPTH)  # an even number of them: true
+    sum_ = " + ".join(["k"] * (MAX_DEPTH - 1)) + " >= 0"
+    ctl = "AG (" + " || ".join(["r.s"] * (MAX_DEPTH - 3)) + " || !r.s)"
+    return f"""\
+model: deep
+resources:
+  r:
+    measured: {{s: bool = false}}
+    goal: {{motor: bool = false}}
+    estimated: {{flag: bool = true, k: "0..3 = 0"}}
+    controlled:
+      start: "{negations} / motor := true"
+    effects:
+      arrive: "motor && !s / s := true"
+    specs:
+      implications: "{implications}"
+      equivalences: "{equivalences}"
+      sum: "{sum_}"
+verify:
+  deep: {{ctl: "{ctl}"}}
+"""
+
+
+@pytest.mark.parametrize(
+    "command",
+    [
+        ["plan", "--goal", "r.s"],
+        ["plan", "--goal", "r.s", "--optimal"],
+        ["plan", "--goal", "r.s", "--backend", "nuxmv"],
+        ["check"],
+        ["guards"],
+        ["show"],
+    ],
+    ids=lambda c: " ".join(c[:1] + c[3:]),
+)
+def test_expressions_at_the_depth_limit_work_in_every_command(
+    tmp_path: Path, command: list[str]
+) -> None:
+    """Before: 200 nested '!' loaded, then broke the guards compiled to Python when planning."""
+    path = tmp_path / "deep.yaml"
+    path.write_text(deepest_model(), encoding="utf-8")
+    result = subprocess.run(
+        [str(SEQPLAN), command[0], str(path), *command[1:]],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert result.returncode == 0, result.stderr
+    assert "Traceback" not in result.stderr
+
+
+@pytest.mark.parametrize(
+    ("written", "offset"),
+    [
+        ("!" * MAX_DEPTH + "motor", MAX_DEPTH - 1),  # the 100th '!' opens level 101
+        (" && ".join(["motor"] * (MAX_DEPTH + 2)), 0),  # a chain nests to the left
+        ("(" * 300 + "!" * 300 + "motor" + ")" * 300, 300 + MAX_DEPTH - 1),
+    ],
+    ids=["negations", "chain", "parenthesized"],
+)
+def test_one_level_too_deep_is_a_located_error(written: str, offset: int) -> None:
+    text = CONVEYOR.replace('"!motor / motor := true"', f'"{written} / motor := true"')
+    error = error_of(text)
+    line = next(i for i, t in enumerate(CONVEYOR.splitlines()) if "start:" in t)
+    start = CONVEYOR.splitlines()[line].index('"') + 2  # 1-based: just inside the quote
+    assert at(error) == (line + 1, start + offset)
+    assert f"nested too deeply: more than {MAX_DEPTH} levels of operators" in error.message
+
+
+# class 2: numbers --------------------------------------------------------------------------
+
+HUGE = "7" * 4400  # past Python's 4,300-digit limit for int()
+
+
+@pytest.mark.parametrize(
+    ("declaration", "offset", "message"),
+    [
+        (f"0..{HUGE} = 0", 3, "the integer 777777777777...(4400 digits) is too large"),
+        ("0..9223372036854775807 = 0", 3, "the integer 9223372036854775807 is too large"),
+        ("-2147483648..2147483647 = 0", 1, "the integer 2147483648 is too large"),
+        ("2147483648..2147483649 = 0", 0, "the integer 2147483648 is too large"),
+        ("-2147483647..2147483647 = 0", 0, "holds 4294967295 values, more than the 65536"),
+        ("0..65536 = 0", 0, "the range 0..65536 holds 65537 values"),
+    ],
+)
+def test_integers_and_ranges_out_of_bounds_are_located(
+    declaration: str, offset: int, message: str
+) -> None:
+    text = f'model: m\ndecisions:\n  k: "{declaration}"\n'
+    error = error_of(text)
+    assert at(error) == (3, 7 + offset)
+    assert message in error.message
+    if "too large" in message:
+        assert f"integers are between {-MAX_INTEGER} and {MAX_INTEGER}" in error.message
+
+
+def test_the_widest_range_and_the_largest_integers_load() -> None:
+    model = load_model_text(
+        f'model: m\ndecisions:\n  k: "{MAX_INTEGER - 65535}..{MAX_INTEGER} = {MAX_INTEGER}"\n'
+        f'  n: "{-MAX_INTEGER}..{-MAX_INTEGER + 3} = {-MAX_INTEGER}"\n'
+    )
+    assert model.variables["k"].domain.size() == 65536
+    assert model.variables["n"].initial == -MAX_INTEGER
+
+
+def test_a_huge_yaml_number_is_located() -> None:
+    error = error_of(f"model: m\ndecisions:\n  k: {{domain: 0..3, initial: {HUGE}}}\n")
+    assert at(error) == (3, 30)
+    assert "the number 777777777777...(4400 characters) is too large" in error.message
+
+
+def test_a_huge_integer_in_an_expression_is_located() -> None:
+    text = CONVEYOR.replace('"motor && s1 && !between', f'"motor && {HUGE} > 0 && s1 && !between')
+    error = error_of(text)
+    assert error.location is not None and error.location.width == 4400
+    assert "(4400 digits) is too large" in error.message
+
+
+def test_arithmetic_that_can_leave_the_integers_is_located() -> None:
+    text = (
+        f'model: m\ndecisions:\n  k: "{MAX_INTEGER - 3}..{MAX_INTEGER} = {MAX_INTEGER - 3}"\n'
+        f'controlled:\n  inc: "k < {MAX_INTEGER} / k := k + 1"\n'
+        f'  dec: "k > 0 / k := 1 - k - {MAX_INTEGER}"\n'
+    )
+    with pytest.raises(ModelErrors) as raised:
+        load_model_text(text, "m.yaml")
+    first, second = raised.value
+    assert at(first) == (5, 31)
+    assert first.message.startswith(f"k + 1 can reach {MAX_INTEGER + 1}, beyond the integers")
+    assert at(second) == (6, 22)
+    assert f"can reach {1 - MAX_INTEGER - MAX_INTEGER}" in second.message
+
+
+@pytest.mark.parametrize(
+    "option", [["--goal", f"r.k == {HUGE}"], ["--goal", "r.k == 1", "--from", f"r.k={HUGE}"]]
+)
+def test_huge_integers_on_the_command_line_are_bad_input(tmp_path: Path, option: list[str]) -> None:
+    path = tmp_path / "m.yaml"
+    path.write_text('resources:\n  r:\n    goal: {k: "0..3 = 0"}\n', encoding="utf-8")
+    result = subprocess.run(
+        [str(SEQPLAN), "plan", str(path), *option],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=False,
+    )
+    assert result.returncode == 2, result.stderr
+    assert "Traceback" not in result.stderr
+    assert result.stderr.startswith(option[-2] + ": ")
+
+
+def test_nusmv_gets_the_largest_integers_a_model_may_write(tmp_path: Path) -> None:
+    """Before: an integer of 2**31 or more passed the SAT backend, and NuSMV answered
+    'illegal integer' about a line of a temporary file."""
+    path = tmp_path / "m.yaml"
+    low = MAX_INTEGER - 2
+    path.write_text(
+        f'resources:\n  r:\n    goal: {{k: "{low}..{MAX_INTEGER} = {MAX_INTEGER}"}}\n'
+        f'    controlled: {{dec: "k > {low} / k := k - 1"}}\n',
+        encoding="utf-8",
+    )
+    result = subprocess.run(
+        [str(SEQPLAN), "plan", str(path), "--goal", f"r.k == {low}", "--backend", "nuxmv"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=False,
+    )
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.count("r.dec") == 2, result.stdout
