@@ -40,7 +40,7 @@ class Encoding:
             self.valid &= self._valid(name, self.bits[name])
 
     def code(self, name: str, value: Value) -> int:
-        return self.domains[name].values().index(value)
+        return self.domains[name].index(value)  # constant time: called once per value
 
     def _cube(self, bits: Sequence[str], number: int) -> Function:
         u = self.bdd.true

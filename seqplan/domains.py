@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 Value = bool | int | str
 """A value of some domain: `bool` for booleans, `int` for ranges, `str` for enumerations."""
@@ -37,6 +38,10 @@ class BoolDomain:
     def values(self) -> tuple[Value, ...]:
         return (False, True)
 
+    def index(self, value: Value) -> int:
+        """The position of `value` in `values()`, in constant time."""
+        return int(value)
+
     def contains(self, value: object) -> bool:
         return isinstance(value, bool)
 
@@ -55,6 +60,14 @@ class EnumDomain:
 
     def values(self) -> tuple[Value, ...]:
         return self.names
+
+    def index(self, value: Value) -> int:
+        """The position of `value` in `values()`, in constant time."""
+        return self._positions[str(value)]
+
+    @cached_property
+    def _positions(self) -> dict[str, int]:
+        return {name: k for k, name in enumerate(self.names)}
 
     def contains(self, value: object) -> bool:
         return isinstance(value, str) and value in self.names
@@ -78,7 +91,16 @@ class RangeDomain:
     high: int
 
     def values(self) -> tuple[Value, ...]:
+        return self._values
+
+    @cached_property
+    def _values(self) -> tuple[Value, ...]:  # built once: callers ask for it in loops
         return tuple(range(self.low, self.high + 1))
+
+    def index(self, value: Value) -> int:
+        """The position of `value` in `values()`, in constant time."""
+        assert isinstance(value, int)
+        return value - self.low
 
     def contains(self, value: object) -> bool:
         return (

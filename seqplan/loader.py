@@ -450,7 +450,9 @@ class _Reader:
         that the recursive composer, the reader and every walk over the document do later.
         """
         try:
-            return self.scan(_yaml().parse(self.text))
+            scanner = YAML(typ="safe", pure=True)  # the same events, without gathering comments
+            scanner.version = (1, 2)
+            return self.scan(scanner.parse(self.text))
         except (YAMLError, MarkedYAMLFutureWarning) as error:
             self.yaml_error(error)
             return False

@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 from seqplan import ModelError, ModelErrors, load_model_text
-from seqplan.domains import MAX_INTEGER
+from seqplan.domains import MAX_INTEGER, BoolDomain, EnumDomain, RangeDomain
 from seqplan.errors import visible
 from seqplan.loader import MAX_ALIAS_VALUES, MAX_YAML_DEPTH
 from seqplan.parser import MAX_DEPTH
@@ -360,3 +360,29 @@ def test_nusmv_gets_the_largest_integers_a_model_may_write(tmp_path: Path) -> No
     )
     assert result.returncode == 0, result.stderr
     assert result.stdout.count("r.dec") == 2, result.stdout
+
+
+# class 3: runaway work (domains) -----------------------------------------------------------
+
+
+def test_domain_positions_take_constant_time_and_values_are_built_once() -> None:
+    wide = RangeDomain(-5, 60_000)
+    assert wide.values() is wide.values()
+    for domain in (wide, EnumDomain(("a", "b", "c")), BoolDomain()):
+        assert [domain.index(v) for v in domain.values()] == list(range(domain.size()))
+
+
+def test_a_wide_range_with_an_increment_is_shown_quickly(tmp_path: Path) -> None:
+    """Before: 0..10000 with one `k := k + 1` took 28 s in `show` (the domain's values were
+    rebuilt for each value the BDD encoding looked up: quadratic)."""
+    path = tmp_path / "wide.yaml"
+    path.write_text(
+        'decisions: {k: "0..20000 = 0"}\ncontrolled: {inc: "k < 20000 / k := k + 1"}\n',
+        encoding="utf-8",
+    )
+    start = time.monotonic()
+    result = subprocess.run(
+        [str(SEQPLAN), "show", str(path)], capture_output=True, text=True, timeout=120, check=False
+    )
+    assert result.returncode == 0, result.stderr
+    assert time.monotonic() - start < 30  # linear: about 3 s; quadratic: over 100 s
