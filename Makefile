@@ -28,7 +28,7 @@ STAMP := $(VENV)/.installed-$(SRC_HASH)
 NUSMV_HASH := $(shell sha256sum scripts/install_nusmv.sh | cut -c1-16)
 NUSMV_STAMP := $(VENV)/.nusmv-$(NUSMV_HASH)
 
-.PHONY: setup test lint typecheck demo clean nusmv
+.PHONY: setup test lint typecheck demo clean nusmv fuzz
 
 setup: $(NUSMV_STAMP) $(STAMP)
 
@@ -62,6 +62,14 @@ typecheck: setup
 # pytest exits 5 when it collects no test; that stays a failure here.
 test: lint typecheck
 	$(BIN)/pytest
+
+# The model-file fuzz test with many more cases than `make test` runs (300); FUZZ_CASES and
+# FUZZ_SEED choose how many and which sequence.
+FUZZ_CASES ?= 5000
+FUZZ_SEED ?= 1
+fuzz: setup
+	SEQPLAN_FUZZ_CASES=$(FUZZ_CASES) SEQPLAN_FUZZ_SEED=$(FUZZ_SEED) \
+		$(BIN)/pytest -q -p no:cacheprovider tests/test_fuzz_models.py
 
 demo: setup
 	bash scripts/demo.sh
