@@ -25,6 +25,7 @@ from seqplan.domains import Value
 from seqplan.model import Model, TransitionKind, VarKind
 from seqplan.runtime.drivers import ControllerLink
 from seqplan.runtime.faults import Fault, FaultScript
+from seqplan.runtime.journal import Memory
 from seqplan.semantics import holds
 from seqplan.system import CompiledTransition, System
 
@@ -70,6 +71,13 @@ class DiscretePlant:
         self._mirrored = tuple(
             t for t in self.system.transitions if t.kind is TransitionKind.AUTOMATIC
         )
+
+    def restore(self, memory: Memory) -> None:
+        """Before it starts: the world as the journal last saw it (a simulated world dies
+        with its process; a real cell simply still is where it was)."""
+        for name, value in {**memory.measured, **memory.values}.items():
+            if name in self.state and self.model.variables[name].domain.contains(value):
+                self.state[name] = value
 
     def follow(self, memory: Callable[[], Mapping[str, Value]]) -> Callable[[object], None]:
         """Read the controller's estimated and decision variables from `memory` (the engine's

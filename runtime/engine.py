@@ -39,9 +39,16 @@ from seqplan.runtime import events as ev
 from seqplan.runtime.commands import CELL, Action, Answer, Command, refused
 from seqplan.runtime.drivers import Driver
 from seqplan.runtime.intentions import IntentionRun
+from seqplan.runtime.journal import FailedMemory, IntentionMemory, Journal, Memory
 from seqplan.runtime.plan_check import plan_still_reaches
 from seqplan.runtime.quiet import quiet_goal
-from seqplan.runtime.runner_state import RunnerState, initial_runner_state, start_plan
+from seqplan.runtime.runner_state import (
+    FailedEffect,
+    RunnerState,
+    clear_failed,
+    initial_runner_state,
+    start_plan,
+)
 from seqplan.runtime.schedule import Completion, Schedule
 from seqplan.runtime.tick import TickResult, tick
 from seqplan.semantics import holds
@@ -120,11 +127,15 @@ class Engine:
         inline_planning: bool = False,
         stop_timeout: float = 10.0,
         stuck_periods: int = 5,
+        journal: Journal | None = None,
     ) -> None:
         self.model = model
         self.system = System(model)
         self.defaults = model.defaults
         self.bus = ev.EventBus()
+        self.journal = journal
+        if journal is not None:
+            self.bus.listen(journal.record)
         self.runner: RunnerState = initial_runner_state(self.system)
         self._drivers = tuple(drivers)
         self._driver_of = {r: d for d in self._drivers for r in d.resources}
@@ -290,9 +301,66 @@ class Engine:
             changed=answer.changed,
             refusal=answer.refusal,
         )
+        self._commit()
         if answer.accepted:
             self._wakeup()
         return answer
+
+    def memory(self) -> Memory:
+        """What the engine knows that the plant cannot tell it again (for the journal)."""
+        variables = self.model.variables
+        state = self.runner.state
+        measured = VarKind.MEASURED
+        return Memory(
+            values={n: v for n, v in state.items() if variables[n].kind is not measured},
+            measured={n: v for n, v in state.items() if variables[n].kind is measured},
+            intentions=tuple(
+                IntentionMemory(r.number, r.name, r.state, r.reason, tuple(sorted(r.completed)))
+                for r in self.intentions
+            ),
+            operations=dict(self.operation_states),
+            failed=tuple(FailedMemory(f.name, f.failed_at, f.state) for f in self.runner.failed),
+            held=dict(self.held),
+            paused=self.paused,
+        )
+
+    def restore(self, memory: Memory) -> None:
+        """Before `run`: go on from a journaled run's memory. Its estimated, decision and
+        goal values, intentions (numbers included), operation states, failed effects, holds
+        and pause are taken as they were; measured values come from the plant's first
+        readings, as at every start. Names the model no longer has are left out."""
+        if self._loop is not None:
+            raise RuntimeError("restore() is for an engine that has not started")
+        state = dict(self.runner.state)
+        for name, value in memory.values.items():
+            variable = self.model.variables.get(name)
+            if variable is not None and variable.domain.contains(value):
+                state[name] = value
+        intentions = {i.name: i for i in self.model.intentions}
+        self.intentions = [
+            IntentionRun(i.number, intentions[i.name], i.state, i.reason, 0.0, set(i.completed))
+            for i in memory.intentions
+            if i.name in intentions
+        ]
+        numbers = [i.number for i in memory.intentions]
+        self._numbers = itertools.count(max(numbers, default=0) + 1)
+        for op, op_state in memory.operations.items():
+            if op in self.operation_states:
+                self.operation_states[op] = op_state
+        failed = tuple(
+            FailedEffect(f.name, 0.0, {**state, **f.state})
+            for f in memory.failed
+            if f.name in self.system.by_name
+        )
+        self.runner = replace(self.runner, state=state, failed=failed)
+        self.held = {op: why for op, why in memory.held.items() if op in self.operation_states}
+        self.paused = memory.paused
+        if any(r.state in ("executing", "error") for r in self.intentions):
+            self._request("operations", "resumed from the journal")
+
+    def _commit(self) -> None:
+        if self.journal is not None:
+            self.journal.commit(self.memory())
 
     def expect_until(self, seconds: float) -> None:
         """Something outside will act until `seconds` of engine time (a command script's
@@ -450,8 +518,7 @@ class Engine:
         if effect not in failed:
             shown = ", ".join(sorted(failed)) or "none"
             return refused(f"{effect} has not failed (failed effects: {shown})")
-        kept = tuple(f for f in self.runner.failed if f.name != effect)
-        self.runner = replace(self.runner, failed=kept)
+        self.runner = clear_failed(self.runner, effect)
         self._publish(ev.EffectCleared, effect=effect)
         self._request("transitions", f"effect {effect} cleared")
         if self._recheck_now is not None:
@@ -468,6 +535,8 @@ class Engine:
         self._loop = loop
         self._t0 = loop.time()
         self._plan_wanted = asyncio.Event()
+        if self._wanted():  # asked for before the run (a resumed memory)
+            self._plan_wanted.set()
         self._wake = asyncio.Event()
         self._recheck_now = asyncio.Event()
         if not self._inline:
@@ -506,6 +575,8 @@ class Engine:
             for op_planner in self._op_planners.values():
                 op_planner.close()
             self._publish(ev.EngineStopped, reason=end_reason)
+            if self.journal is not None:
+                self.journal.close(self.memory())
             self.bus.close()
         if self._crash is not None:
             raise self._crash  # a bug in seqplan: the caller shows its traceback
@@ -546,6 +617,7 @@ class Engine:
         if first:  # the first readings, where they differ from the model's initial values
             self._publish(ev.StateChanged, changes=first)
         self._publish(ev.EngineStarted)
+        self._commit()
         self._send_goals(
             {
                 n: v
@@ -717,6 +789,7 @@ class Engine:
         self._check_livelock(result)
         self._update_intentions()
         self._check_plan_finished()
+        self._commit()
 
     def _publish_tick(self, result: TickResult, before: Mapping[str, Value]) -> None:
         for observed in result.observed:
@@ -813,6 +886,9 @@ class Engine:
     # drivers -----------------------------------------------------------------------------
 
     def _send_goals(self, goals: Mapping[str, Value]) -> None:
+        """Goal values to the drivers, once what they follow from is in the journal."""
+        if goals:
+            self._commit()
         by_driver: dict[int, dict[str, Value]] = {}
         by_resource: dict[str, dict[str, Value]] = {}
         for name, value in goals.items():

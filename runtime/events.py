@@ -316,3 +316,28 @@ class EventBus:
     def close(self) -> None:
         for subscription in list(self._subscriptions):
             subscription.close()
+
+
+def _kinds() -> dict[str, type[Event]]:
+    found: dict[str, type[Event]] = {}
+    pending: list[type[Event]] = [Event]
+    while pending:
+        cls = pending.pop()
+        found[cls.kind] = cls
+        pending.extend(cls.__subclasses__())
+    return found
+
+
+def from_data(data: Mapping[str, Any]) -> Event | None:
+    """An event from `Event.data()` (a journal's, a JSON line's); None for a kind this
+    version does not know. Lists come back as tuples, as the events hold them."""
+    cls = _kinds().get(str(data.get("event", "")))
+    if cls is None:
+        return None
+    names = {f.name for f in fields(cls)}
+    values = {k: tuple(v) if isinstance(v, list) else v for k, v in data.items() if k in names}
+    make: Callable[..., Event] = cls
+    try:
+        return make(**values)
+    except TypeError:
+        return None

@@ -89,7 +89,8 @@ def test_a_goal_on_the_conveyor_is_reached(model: str) -> None:
         summary[4],
     ]
     assert summary[4].startswith("Plans: 2 (2 found), median ")
-    assert summary[5:] == ["Errors: none"]
+    assert summary[5] == "Errors: none"
+    assert summary[6].startswith(f"Journal: {os.environ['SEQPLAN_JOURNALS']}/conveyor-")
 
 
 def test_json_events_of_a_delivery_in_a_sensible_order() -> None:
@@ -305,6 +306,8 @@ def test_a_model_without_intentions_needs_intent_or_goal() -> None:
         (("--speed", "2", "--virtual"), "--speed and --virtual exclude each other"),
         (("--intent", "deliver", *CONVEYOR_GOAL), "give --intent or --goal, not both"),
         (("--until", "2x"), "Invalid value for --until: bad duration '2x'"),
+        (("--resume", "j.sqlite", "--journal", "k"), "--resume goes on writing its journal"),
+        (("--journal", "k", "--no-journal"), "--journal and --no-journal exclude each other"),
     ],
 )
 def test_options_that_exclude_each_other_or_are_malformed(
@@ -312,8 +315,13 @@ def test_options_that_exclude_each_other_or_are_malformed(
 ) -> None:
     result = run("examples/conveyor_robot.yaml", *args)
     lines = bad_input(result)
-    assert lines[0] == "Usage: seqplan run [OPTIONS] MODEL"
+    assert lines[0] == "Usage: seqplan run [OPTIONS] [MODEL]"
     assert lines[-1].startswith(f"Error: {message}"), lines
+
+
+def test_a_run_needs_a_model_or_a_journal_to_resume() -> None:
+    lines = bad_input(run("--virtual"))
+    assert lines[-1] == "Error: Missing argument 'MODEL' (or --resume FILE)"
 
 
 def test_a_missing_fault_script(tmp_path: Path) -> None:
@@ -532,3 +540,93 @@ def test_a_bad_command_script_is_located_and_nothing_runs(tmp_path: Path) -> Non
         text
     )
     assert f"{commands}:3:21: commands[1].pause: `pause:` takes `cell` (the whole cell)" in text
+
+
+# the journal ---------------------------------------------------------------------------------
+
+
+def journal_cli(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [str(SEQPLAN), "journal", *args],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        check=False,
+        timeout=TIMEOUT,
+    )
+
+
+def test_the_journal_of_a_run_reads_back_with_its_commands(tmp_path: Path) -> None:
+    journal = tmp_path / "shift.sqlite"
+    ran = run(
+        "examples/conveyor.yaml",
+        *CONVEYOR_GOAL,
+        "--virtual",
+        "--commands",
+        "docs/examples/shift.yaml",
+        "--journal",
+        str(journal),
+    )
+    assert ran.returncode == 0, ran.stderr
+    assert ran.stdout.splitlines()[-1] == f"Journal: {journal}"
+    shown = journal_cli(str(journal), "--kind", "command")
+    assert shown.returncode == 0, shown.stderr
+    assert shown.stdout.splitlines() == [
+        "run 1",
+        "       0.20 s  command hold move by anna (misplaced): move held: blocked, no longer "
+        "planned for",
+        "       2.00 s  command release move by anna: move released",
+        "       3.00 s  command release move by operator: refused: move is not held (held: none)",
+    ]
+    since = journal_cli(str(journal), "--since", "2s", "--kind", "command", "--json")
+    rows = [json.loads(line) for line in since.stdout.splitlines()]
+    assert [(r["command"], r["at"], r["accepted"]) for r in rows] == [
+        ("release", 2.0, True),
+        ("release", 3.0, False),
+    ]
+    everything = journal_cli(str(journal)).stdout
+    assert "plan (transitions, fast) for quiet: 1 step" in everything
+    assert "state_changed {" in everything  # events without a line of their own, as data
+
+
+def test_no_journal_writes_none_and_a_default_one_goes_under_seqplan_journals(
+    tmp_path: Path,
+) -> None:
+    folder = tmp_path / "journals"
+    env = {**os.environ, "SEQPLAN_JOURNALS": str(folder)}
+    base = [str(SEQPLAN), "run", "examples/conveyor.yaml", *CONVEYOR_GOAL, "--virtual"]
+    quiet = subprocess.run(
+        [*base, "--no-journal"], capture_output=True, text=True, cwd=ROOT, env=env, check=False
+    )
+    assert quiet.returncode == 0 and not folder.exists()
+    assert "Journal:" not in quiet.stdout
+    default = subprocess.run(base, capture_output=True, text=True, cwd=ROOT, env=env, check=False)
+    assert default.returncode == 0
+    (made,) = folder.iterdir()
+    assert made.name.startswith("conveyor-") and made.suffix == ".sqlite"
+    assert default.stdout.splitlines()[-1] == f"Journal: {made}"
+
+
+def test_journal_mistakes_are_bad_input(tmp_path: Path) -> None:
+    not_a_journal = tmp_path / "notes.sqlite"
+    not_a_journal.write_text("shopping list\n")
+    lines = bad_input(run("--resume", str(not_a_journal), "--virtual"))
+    assert lines[0].startswith(f"{not_a_journal}: ") and "not a journal" in lines[0]
+    shown = journal_cli(str(tmp_path / "nowhere.sqlite"))
+    assert shown.returncode == 2 and "no such journal" in shown.stderr
+    assert "Traceback" not in shown.stderr
+
+    journal = tmp_path / "run.sqlite"
+    copy = tmp_path / "conveyor.yaml"
+    copy.write_text((ROOT / "examples/conveyor.yaml").read_text())
+    assert run(str(copy), *CONVEYOR_GOAL, "--virtual", "--journal", str(journal)).returncode == 0
+    copy.write_text(copy.read_text().replace("s1: bool = true", "s1: bool = false"))
+    lines = bad_input(run("--resume", str(journal), "--virtual"))
+    assert "the journal was written for another version of the model" in lines[0]
+
+    blocked = tmp_path / "file"
+    blocked.write_text("")
+    lines = bad_input(
+        run("examples/conveyor.yaml", *CONVEYOR_GOAL, "--journal", str(blocked / "j.sqlite"))
+    )
+    assert lines[0].startswith(f"{blocked / 'j.sqlite'}: cannot write the journal")

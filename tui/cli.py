@@ -35,7 +35,7 @@ from seqplan.query import parse_assignment, resolve_predicate
 from seqplan.tui.checks import BACKENDS, Checks, render_checks, select_properties
 from seqplan.tui.guard_tables import render_guards, supervisor_json
 from seqplan.tui.plans import render_plan
-from seqplan.tui.run import RunOptions, run_model
+from seqplan.tui.run import RunOptions, journal_model, journal_report, run_model
 from seqplan.tui.show import render_model
 from seqplan.tui.tables import result_json
 
@@ -338,7 +338,7 @@ def guards(model: str, as_json: bool) -> None:
 
 
 @cli.command()
-@click.argument("model", type=click.Path(dir_okay=False))
+@click.argument("model", type=click.Path(dir_okay=False), required=False)
 @click.option(
     "--plant",
     type=click.Choice(["discrete"]),
@@ -386,9 +386,21 @@ def guards(model: str, as_json: bool) -> None:
     help="Write every event as a JSON line to FILE (`-`: readable, on stderr).",
 )
 @click.option("--json", "as_json", is_flag=True, help="Events as JSON lines, summary last.")
+@click.option(
+    "--journal",
+    type=click.Path(dir_okay=False),
+    help="Journal the run into FILE (SQLite). Default: a new file in .seqplan/journals/.",
+)
+@click.option("--no-journal", is_flag=True, help="Do not journal the run.")
+@click.option(
+    "--resume",
+    type=click.Path(dir_okay=False),
+    metavar="FILE",
+    help="Go on from a journal (after a crash) and go on writing it; MODEL may be left out.",
+)
 @reports_bad_input
 def run(
-    model: str,
+    model: str | None,
     plant: str,
     intents: tuple[str, ...],
     goal: str | None,
@@ -400,8 +412,20 @@ def run(
     seed: int,
     log: str | None,
     as_json: bool,
+    journal: str | None,
+    no_journal: bool,
+    resume: str | None,
 ) -> None:
     """Run the cell headless: plan, act, watch, replan, until the intentions are done."""
+    if resume is not None and (journal is not None or no_journal):
+        raise click.UsageError("--resume goes on writing its journal: not with --journal")
+    if journal is not None and no_journal:
+        raise click.UsageError("--journal and --no-journal exclude each other")
+    if model is None and resume is None:
+        raise click.UsageError("Missing argument 'MODEL' (or --resume FILE)")
+    if model is None:
+        assert resume is not None
+        model = journal_model(resume)
     if virtual and speed is not None:
         raise click.UsageError("--speed and --virtual exclude each other")
     if intents and goal is not None:
@@ -409,16 +433,47 @@ def run(
     limit = None if until == "done" else _duration(until)
     rate = 1.0 if speed is None else speed
     options = RunOptions(
-        intents, goal, faults, limit, rate, virtual, seed, log, as_json, commands=commands
+        intents,
+        goal,
+        faults,
+        limit,
+        rate,
+        virtual,
+        seed,
+        log,
+        as_json,
+        commands=commands,
+        journal=journal,
+        no_journal=no_journal,
+        resume=resume,
     )
     sys.exit(run_model(load_model(Path(model)), options))
 
 
-def _duration(text: str) -> float:
+@cli.command()
+@click.argument("file", type=click.Path(dir_okay=False))
+@click.option(
+    "--kind",
+    "kinds",
+    multiple=True,
+    metavar="K",
+    help="Only events of this kind (repeatable): command, intention_changed, plan_found, ...",
+)
+@click.option("--since", metavar="DURATION", help="Only events at this run time or later.")
+@click.option("--json", "as_json", is_flag=True, help="The events as JSON lines.")
+@reports_bad_input
+def journal(file: str, kinds: tuple[str, ...], since: str | None, as_json: bool) -> None:
+    """Print a run's journal: its events, the operators' commands among them."""
+    start = None if since is None else _duration(since, "--since")
+    journal_report(file, kinds, start, as_json, sys.stdout)
+
+
+def _duration(text: str, option: str = "--until") -> float:
     try:
         seconds = parse_duration(text)
     except DurationError as error:
-        raise click.BadParameter(f"{error} (or done)", param_hint="--until") from None
+        hint = " (or done)" if option == "--until" else ""
+        raise click.BadParameter(f"{error}{hint}", param_hint=option) from None
     assert seconds is not None
     return seconds
 

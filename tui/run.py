@@ -11,12 +11,15 @@ drivers told.
 from __future__ import annotations
 
 import asyncio
+import hashlib
 import json
 import os
 import signal
+import sqlite3
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from datetime import UTC, datetime
 from pathlib import Path
 from typing import IO, Any, TextIO
 
@@ -36,6 +39,7 @@ from seqplan.runtime.discrete_plant import DiscretePlant
 from seqplan.runtime.engine import Engine, Summary
 from seqplan.runtime.event_log import EventLogger
 from seqplan.runtime.faults import FaultScript, load_faults
+from seqplan.runtime.journal import Journal, JournalError, JournalReader, Memory
 
 EXIT_INTERRUPTED = 130
 EXIT_TERMINATED = 143
@@ -55,6 +59,11 @@ class RunOptions:
     log: str | None = None
     as_json: bool = False
     commands: str | None = None
+    journal: str | None = None
+    """The journal file; None: a new one under `.seqplan/journals/`."""
+    no_journal: bool = False
+    resume: str | None = None
+    """A journal to go on from (and to go on writing)."""
 
 
 @dataclass(frozen=True)
@@ -88,9 +97,9 @@ def prepare(model: Model, options: RunOptions) -> Prepared:
             )
             for name in unknown
         )
-    if not names:
+    if not names and options.resume is None:
         names = [i.name for i in model.intentions if i.start]
-    if not names:
+    if not names and options.resume is None:
         hint = (
             f"name one with --intent NAME ({listing}) or give --goal EXPR"
             if known
@@ -108,10 +117,18 @@ def prepare(model: Model, options: RunOptions) -> Prepared:
 
 
 def build_engine(
-    model: Model, names: Sequence[str], script: FaultScript | None, *, seed: int, virtual: bool
+    model: Model,
+    names: Sequence[str],
+    script: FaultScript | None,
+    *,
+    seed: int,
+    virtual: bool,
+    journal: Journal | None = None,
+    memory: Memory | None = None,
 ) -> tuple[Engine, DiscretePlant]:
     """An engine on the SAT planners driving the discrete plant, which follows its memory;
-    the intentions `names` started (attach listeners first to see them start)."""
+    resumed from `memory` (the plant where the world was), then the intentions `names`
+    started (attach listeners first to see them start)."""
     plant = DiscretePlant(model, script, seed=seed)
     engine = Engine(
         model,
@@ -119,7 +136,11 @@ def build_engine(
         operation_planner=SatOperationPlanner,
         drivers=[plant],
         inline_planning=virtual,
+        journal=journal,
     )
+    if memory is not None:
+        engine.restore(memory)
+        plant.restore(memory)
     engine.bus.listen(plant.follow(lambda: engine.runner.state))
     for name in names:
         engine.start_intention(name)
@@ -132,12 +153,16 @@ def run_model(model: Model, options: RunOptions, out: IO[str] | None = None) -> 
     try:
         prepared = prepare(model, options)
         log = _open_log(options.log)
+        memory = None if options.resume is None else read_journal(options.resume).memory()
+        journal = open_journal(model, options)
         engine, _ = build_engine(
             prepared.model,
             prepared.intents,
             prepared.faults,
             seed=options.seed,
             virtual=options.virtual,
+            journal=journal,
+            memory=memory,
         )
         prepared.commands.attach(engine)
     except KeyboardInterrupt:  # Ctrl-C before anything ran: nothing to bring to rest
@@ -163,12 +188,86 @@ def run_model(model: Model, options: RunOptions, out: IO[str] | None = None) -> 
             loop.add_signal_handler(signum, stop(signum))
         summary = runner.run(engine.run(until=options.until))
     printer.summary(summary)
+    if journal is not None and not options.as_json:
+        printer.write(f"Journal: {journal.path}\n")
     if received:
         return EXIT_INTERRUPTED if received[0] == signal.SIGINT else EXIT_TERMINATED
     if printer.closed:
         _discard(stream)
         return EXIT_OUTPUT_CLOSED
     return 0 if summary.ok else 1
+
+
+def journals_folder() -> Path:
+    """Where a run's journal goes when `--journal` does not say: `$SEQPLAN_JOURNALS`, or
+    `.seqplan/journals` under the working directory."""
+    return Path(os.environ.get("SEQPLAN_JOURNALS") or Path(".seqplan") / "journals")
+
+
+def model_hash(model: Model) -> str:
+    """The model file's content hash: a journal is resumed only with the model it ran."""
+    source = model.source
+    if source is None or not Path(source).is_file():
+        return ""
+    return hashlib.sha256(Path(source).read_bytes()).hexdigest()
+
+
+def read_journal(path: str) -> JournalReader:
+    try:
+        return JournalReader(path)
+    except JournalError as error:
+        raise ModelErrors.single(str(error).split(": ", 1)[-1], Location(path)) from None
+
+
+def journal_model(path: str) -> str:
+    """The model file a journal was written for (`seqplan run --resume FILE` alone)."""
+    recorded = read_journal(path).meta.get("model", "")
+    if not recorded:
+        raise ModelErrors.single("the journal does not name its model file", Location(path))
+    return recorded
+
+
+def open_journal(model: Model, options: RunOptions) -> Journal | None:
+    """The run's journal, open for writing: a new file, or the one resumed (which must have
+    been written for this very model file)."""
+    if options.no_journal and options.resume is None:
+        return None
+    digest = model_hash(model)
+    meta = {
+        "model": str(Path(model.source).resolve()) if model.source else "",
+        "model_name": model.name,
+        "model_sha256": digest,
+        "goal": options.goal or "",
+        "seed": str(options.seed),
+        "started": datetime.now(UTC).isoformat(timespec="seconds"),
+    }
+    if options.resume is not None:
+        recorded = read_journal(options.resume).meta
+        if recorded.get("model_sha256", "") != digest:
+            raise ModelErrors.single(
+                f"the journal was written for another version of the model "
+                f"({recorded.get('model', '?')}); resume it with the model file it ran",
+                Location(options.resume),
+            )
+        if recorded.get("goal", "") != (options.goal or ""):
+            raise ModelErrors.single(
+                f"the journal's run had --goal {recorded.get('goal')!r}; give the same --goal",
+                Location(options.resume),
+            )
+        path = Path(options.resume)
+    elif options.journal is not None:
+        path = Path(options.journal)
+    else:
+        stamp = datetime.now(UTC).strftime("%Y%m%d-%H%M%S")
+        path = journals_folder() / f"{model.name}-{stamp}-{os.getpid()}.sqlite"
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        return Journal(path, meta)
+    except (OSError, JournalError, sqlite3.Error) as error:
+        message = str(error).split(": ", 1)[-1] if isinstance(error, JournalError) else error
+        raise ModelErrors.single(
+            f"cannot write the journal: {message}", Location(str(path))
+        ) from None
 
 
 def _discard(stream: IO[str]) -> None:
@@ -360,3 +459,26 @@ def summary_lines(summary: Summary) -> list[str]:
         )
     lines.append("Errors: " + ("; ".join(summary.errors) if summary.errors else "none"))
     return lines
+
+
+def journal_report(
+    path: str, kinds: tuple[str, ...], since: float | None, as_json: bool, out: IO[str]
+) -> None:
+    """`seqplan journal`: the journal's events, one line each as `seqplan run` prints them
+    (JSON lines with `--json`), each run of the file under a heading of its own."""
+    reader = read_journal(path)
+    run = 0
+    for record in reader.events(kinds, since):
+        if as_json:
+            out.write(json.dumps({"seq": record.seq, "run": record.run, **record.data}) + "\n")
+            continue
+        if record.run != run:
+            run = record.run
+            out.write(f"run {run}" + (" (resumed)" if run > 1 else "") + "\n")
+        event = ev.from_data(record.data)
+        line = None if event is None else describe(event)
+        if line is None:
+            shown = {k: v for k, v in record.data.items() if k not in ("event", "at")}
+            line = f"{record.kind} {json.dumps(shown, default=str)}"
+        out.write(f"  {record.at:9.2f} s  {line}\n")
+    reader.close()
