@@ -1,0 +1,168 @@
+"""The journal's measurements (issue 10, item 8): its cost per event, the engine's reaction
+latency with and without it, and resuming from a journal of 100,000 events.
+
+Run: .venv/bin/python benchmarks/journal_bench.py [--changes N] [--events N]
+
+1. Cost per event: `Journal.record` of a state change, and `Journal.commit` of a memory in
+   which one value changed, on the 100-variable reflex model (medians over many).
+2. Reaction latency (a measured change reported by a driver to the goal value sent back, as
+   in engine_bench.py) without a journal and with one; median and p99, and their ratio
+   (target: the median stays ≤ 1 ms with the journal on).
+3. Resume: a journal with `--events` events (default 100,000) and the memory of a
+   100-variable model; the time to open it, read its memory and restore an engine from it
+   (target ≤ 1 s), and, for comparison, the time to read every event back.
+
+Prints a Markdown table for docs/performance.md and writes benchmarks/results/journal_bench.json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import json
+import statistics
+import sys
+import tempfile
+import time
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+from engine_bench import TimingDriver, engine_for, reflex_model
+from reporting import environment, ms
+
+from seqplan.runtime import events as ev
+from seqplan.runtime.journal import Journal, JournalReader
+
+RESULTS = Path(__file__).resolve().parent / "results" / "journal_bench.json"
+
+
+def cost_per_event(samples: int, folder: Path) -> dict[str, float]:
+    model = reflex_model()
+    engine = engine_for(model, [], inline=True)
+    journal = Journal(folder / "cost.sqlite")
+    memory = engine.memory()
+    journal.commit(memory)
+    records, commits = [], []
+    for k in range(samples):
+        name = f"r{k % 50}.answer"
+        event = ev.StateChanged(float(k), changes={name: k % 2 == 0})
+        started = time.perf_counter()
+        journal.record(event)
+        recorded = time.perf_counter()
+        memory = replace(memory, values={**memory.values, name: k % 2 == 0})
+        before_commit = time.perf_counter()
+        journal.commit(memory)
+        done = time.perf_counter()
+        records.append(recorded - started)
+        commits.append(done - before_commit)
+    journal.close()
+    return {"record": statistics.median(records), "commit": statistics.median(commits)}
+
+
+def reaction(changes: int, journal: Journal | None) -> dict[str, float]:
+    model = reflex_model()
+    driver = TimingDriver(model)
+    engine = engine_for(model, [driver], inline=False)
+    if journal is not None:
+        engine.journal = journal
+        engine.bus.listen(journal.record)
+    latencies: list[float] = []
+
+    async def main() -> None:
+        task = asyncio.create_task(engine.run(until=3600.0))
+        await asyncio.sleep(0.2)
+        assert driver.link is not None
+        for k in range(changes):
+            driver.sent_at = None
+            driver.answer.clear()
+            started = time.perf_counter()
+            driver.link.report({f"r{k % 50}.seen": (k // 50) % 2 == 0})
+            await driver.answer.wait()
+            assert driver.sent_at is not None
+            latencies.append(driver.sent_at - started)
+        engine.request_stop("benchmark done")
+        await task
+
+    asyncio.run(main())
+    latencies.sort()
+    return {"median": statistics.median(latencies), "p99": latencies[int(0.99 * (changes - 1))]}
+
+
+def resume(events: int, folder: Path) -> dict[str, float]:
+    model = reflex_model()
+    engine = engine_for(model, [], inline=True)
+    path = folder / "long.sqlite"
+    journal = Journal(path, {"model": "reflex"})
+    memory = engine.memory()
+    for k in range(events):
+        journal.record(ev.StateChanged(k * 0.01, changes={f"r{k % 50}.answer": k % 2 == 0}))
+        if k % 10 == 9:
+            journal.commit(memory)
+    journal.close(memory)
+    started = time.perf_counter()
+    reader = JournalReader(path)
+    restored = reader.memory()
+    reader.close()
+    fresh = engine_for(model, [], inline=True)
+    fresh.restore(restored)
+    reopened = Journal(path)  # the resumed run goes on writing it
+    reopened.close(fresh.memory())
+    resumed = time.perf_counter() - started
+    started = time.perf_counter()
+    reader = JournalReader(path)
+    count = sum(1 for _ in reader.events())
+    reader.close()
+    read_all = time.perf_counter() - started
+    assert count == events
+    return {
+        "events": float(events),
+        "file MB": path.stat().st_size / 1e6,
+        "resume": resumed,
+        "read every event": read_all,
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--changes", type=int, default=2000)
+    parser.add_argument("--events", type=int, default=100_000)
+    args = parser.parse_args(argv)
+    report: dict[str, Any] = {"environment": environment()}
+    with tempfile.TemporaryDirectory() as name:
+        folder = Path(name)
+        report["cost"] = cost_per_event(5000, folder)
+        report["reaction without"] = reaction(args.changes, None)
+        report["reaction with"] = reaction(args.changes, Journal(folder / "reaction.sqlite"))
+        report["resume"] = resume(args.events, folder)
+    RESULTS.parent.mkdir(exist_ok=True)
+    RESULTS.write_text(json.dumps(report, indent=2) + "\n")
+    cost, off, on, back = (
+        report["cost"],
+        report["reaction without"],
+        report["reaction with"],
+        report["resume"],
+    )
+    print("| measurement | value |\n|---|---|")
+    print(
+        f"| journal: record one event / commit one changed value (median) | "
+        f"{cost['record'] * 1e6:.1f} / {cost['commit'] * 1e6:.1f} µs |"
+    )
+    print(
+        f"| reaction, 100 variables, no journal: median / p99 | "
+        f"{ms(off['median'])} / {ms(off['p99'])} ms |"
+    )
+    print(
+        f"| reaction, 100 variables, journal on: median / p99 (median ratio) | "
+        f"{ms(on['median'])} / {ms(on['p99'])} ms ({on['median'] / off['median']:.2f}×) |"
+    )
+    print(
+        f"| resume from a journal of {int(back['events']):,} events "
+        f"({back['file MB']:.1f} MB): open, read the memory, restore | {ms(back['resume'])} ms |"
+    )
+    print(f"| for comparison: read those events back | {ms(back['read every event'])} ms |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
