@@ -40,10 +40,13 @@ from seqplan.semantics import holds
 
 @dataclass(frozen=True)
 class Scripted:
-    command: Command
+    command: Command | None
+    """None for `explain:` (a question, not a change)."""
     at: float | None = None
     when: Expr | None = None
     location: Location | None = None
+    explain: str = ""
+    """What to ask "why not?" about (`Engine.explain`)."""
 
 
 @dataclass(frozen=True)
@@ -58,21 +61,24 @@ class CommandScript:
         if timed:  # the run waits for the last of them before it may end by itself
             engine.expect_until(max(timed))
 
-        def give(command: Command) -> None:
-            engine.command(command)
+        def give(scripted: Scripted) -> None:
+            if scripted.command is None:
+                engine.explain(scripted.explain)
+            else:
+                engine.command(scripted.command)
 
         def listen(event: ev.Event) -> None:
             if isinstance(event, ev.EngineStarted):
                 loop = asyncio.get_running_loop()
                 for scripted in self.commands:
                     if scripted.at is not None:
-                        loop.call_later(scripted.at, give, scripted.command)
+                        loop.call_later(scripted.at, give, scripted)
             if isinstance(event, ev.EngineStarted | ev.StateChanged) and pending:
                 for scripted in list(pending):
                     assert scripted.when is not None
                     if holds(scripted.when, engine.runner.state):
                         pending.remove(scripted)
-                        asyncio.get_running_loop().call_soon(give, scripted.command)
+                        asyncio.get_running_loop().call_soon(give, scripted)
 
         engine.bus.listen(listen)
 
@@ -89,7 +95,9 @@ def load_commands_text(text: str, model: Model, file: str = "<commands>") -> Com
     return script
 
 
-ACTIONS = tuple(a.value for a in Action)
+EXPLAIN = "explain"
+"""Not a command: asks why a transition, operation or intention does not go on."""
+ACTIONS = (*(a.value for a in Action), EXPLAIN)
 
 
 class _Reader(ScriptReader):
@@ -161,6 +169,8 @@ class _Reader(ScriptReader):
         at = self.duration(item, "at", f"{path}.at") if "at" in item else None
         when = self.condition(item, f"{path}.when") if "when" in item else None
         texts = {k: self.text(item, k, path) for k in ("by", "why") if k in item}
+        if actions[0] == EXPLAIN:
+            return Scripted(None, at, when, where, self.subject(item, path))
         action = Action(actions[0])
         target, values = "", {}
         if action is Action.CORRECT:
@@ -177,6 +187,21 @@ class _Reader(ScriptReader):
             action, target, values, texts.get("by") or "operator", texts.get("why", "")
         )
         return Scripted(command, at, when, where)
+
+    def subject(self, item: CommentedMap, path: str) -> str:
+        value = item[EXPLAIN]
+        known = {t.name for t in self.model.all_transitions}
+        known |= {o.name for o in self.model.operations} | {i.name for i in self.model.intentions}
+        known |= {t.name for o in self.model.operations for t in o.transitions()}
+        name = str(value)
+        base = name.split("#")[0] if "#" in name else name
+        if not isinstance(value, str) or base not in known:
+            self.error(
+                f"`explain:` names a transition, operation or intention of the model, not '{name}'",
+                self.value_at(item, EXPLAIN),
+                f"{path}.{EXPLAIN}",
+            )
+        return name
 
     def text(self, item: CommentedMap, key: str, path: str) -> str:
         value = item[key]

@@ -36,6 +36,7 @@ from seqplan.operation_planning import OperationPlan, OperationProblem, Operatio
 from seqplan.planning import Mode, Plan, PlanningProblem, PlanResult, PlanStatus
 from seqplan.protocols import CancelToken, OperationPlanner, Planner
 from seqplan.runtime import events as ev
+from seqplan.runtime import why_not
 from seqplan.runtime.commands import CELL, Action, Answer, Command, refused
 from seqplan.runtime.drivers import Driver
 from seqplan.runtime.intentions import IntentionRun
@@ -51,6 +52,7 @@ from seqplan.runtime.runner_state import (
 )
 from seqplan.runtime.schedule import Completion, Schedule
 from seqplan.runtime.tick import TickResult, tick
+from seqplan.runtime.why_not import WhyNot
 from seqplan.semantics import holds
 from seqplan.system import System, compile_expr
 
@@ -155,6 +157,8 @@ class Engine:
         """One per planner: a role's planner is built once, by whichever thread needs it first."""
 
         self.operation_states: dict[str, str] = {op.name: "idle" for op in model.operations}
+        self.operation_reasons: dict[str, str] = {op.name: "" for op in model.operations}
+        """Why each operation is in its state (`no plan: ...` for one in error)."""
         self.blocked: dict[str, str] = {}
         """Operation → why it waits ("waiting for camera", "held by anna: ...")."""
         self.held: dict[str, str] = {}
@@ -304,6 +308,19 @@ class Engine:
         self._commit()
         if answer.accepted:
             self._wakeup()
+        return answer
+
+    def why_not(self, name: str) -> WhyNot:
+        """What keeps a transition, an operation or an intention (`name`, or `name#N` for
+        one instance) from going on now; raises `UnknownSubject` for another name."""
+        return why_not.explain(self, name)
+
+    def explain(self, name: str) -> WhyNot:
+        """`why_not`, also published as an `Explained` event (for the log and the journal)."""
+        answer = self.why_not(name)
+        self._publish(
+            ev.Explained, subject=answer.subject, status=answer.status, answer=answer.data()
+        )
         return answer
 
     def memory(self) -> Memory:
@@ -977,6 +994,8 @@ class Engine:
         else:
             self.blocked.pop(op, None)
         self._publish(ev.OperationBlocked, operation=op, reason=why)
+        if why:
+            self.explain(op)
 
     def _resources_used(self, op_name: str) -> frozenset[str]:
         op = self.model.operation(op_name)
@@ -1036,13 +1055,18 @@ class Engine:
             after=state,
             reason=reason,
         )
+        if state == "error":
+            self.explain(run.label)
 
     def _set_operation(self, op: str, state: str, reason: str) -> None:
         before = self.operation_states[op]
         if before == state:
             return
         self.operation_states[op] = state
+        self.operation_reasons[op] = reason
         self._publish(ev.OperationChanged, operation=op, before=before, after=state, reason=reason)
+        if state == "error":
+            self.explain(op)
         if state != "executing":
             self._set_blocked(op, "")
         elif self._uses[op] & self.unavailable or op in self.held:

@@ -196,6 +196,17 @@ class EngineError(Event):
 
 
 @dataclass(frozen=True)
+class Explained(Event):
+    """Why something does not go on (`Engine.why_not`): asked for, or when an operation or
+    intention goes to error or an operation is blocked. `answer` is `WhyNot.data()`."""
+
+    subject: str = ""
+    status: str = ""
+    answer: Mapping[str, Any] = field(default_factory=dict)
+    kind: ClassVar[str] = "explained"
+
+
+@dataclass(frozen=True)
 class EngineStarted(Event):
     """Drivers started, planners built, first readings taken: the engine runs from now."""
 

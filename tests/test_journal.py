@@ -177,13 +177,26 @@ def test_a_run_resumed_from_what_a_crash_left_goes_on_from_there(tmp_path: Path)
     assert reader.memory().values["product"] == "s2"
 
 
+def _acknowledged(journal: Path, operation: str) -> bool:
+    """The journal (as committed, read by another process) has `operation` completed."""
+    reader = JournalReader(journal)
+    try:
+        return any(
+            r.data["operation"] == operation and r.data["after"] == "idle"
+            for r in reader.events(("operation_changed",))
+        )
+    finally:
+        reader.close()
+
+
 def test_kill_9_mid_assembly_loses_nothing_acknowledged_and_the_resume_ends_done(
     tmp_path: Path,
 ) -> None:
     """A real `seqplan run` of the assembly cell (in real time, sped up) is killed with
-    SIGKILL in the first tick after the frame is on the engine (a line printed is not yet
-    acknowledged: the tick commits at its end); `--resume` goes on from its journal, redoes
-    none of the operations that had completed, and assembles the engine."""
+    SIGKILL as soon as the journal, read from outside, has `lift_frame`'s completion (a line
+    printed is not yet acknowledged: the tick commits at its end); `--resume` goes on from
+    its journal, redoes none of the operations that had completed, and assembles the
+    engine."""
     journal = tmp_path / "assembly.sqlite"
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
     args = ["run", "examples/assembly_cell.yaml", "--speed", "3", "--journal", str(journal)]
@@ -198,14 +211,12 @@ def test_kill_9_mid_assembly_loses_nothing_acknowledged_and_the_resume_ends_done
         assert process.stdout is not None
         deadline = time.monotonic() + 60.0
         lines = []
-        lifted: float | None = None
+        lifted = False
         for line in process.stdout:
             lines.append(line)
-            at = float(line.split(" s ")[0]) if " s  " in line else None
-            if "operation lift_frame: executing → idle (completed)" in line:
-                lifted = at
-            elif lifted is not None and at is not None and at > lifted:
-                break  # a later tick: the one that completed lift_frame has committed
+            lifted = lifted or "operation lift_frame: executing → idle (completed)" in line
+            if lifted and _acknowledged(journal, "lift_frame"):
+                break  # kill the moment the completion is acknowledged, not before
             assert time.monotonic() < deadline, "".join(lines)
         else:
             raise AssertionError("the run ended before lift_frame completed:\n" + "".join(lines))

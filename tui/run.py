@@ -367,6 +367,16 @@ def describe(event: ev.Event) -> str | None:
         who = f" by {event.by}" + (f" ({event.why})" if event.why else "")
         answer = "; ".join(event.changed) if event.accepted else f"refused: {event.refusal}"
         return f"command {event.command} {event.target}{who}: {answer}"
+    if isinstance(event, ev.Explained):
+        reasons = "; ".join(str(r.get("text", "")) for r in event.answer.get("reasons", []))
+        parts = "; ".join(
+            f"{p.get('subject')}: {p.get('status')}" for p in event.answer.get("parts", [])
+        )
+        return (
+            f"why not {event.subject}: {event.status}"
+            + (f": {reasons}" if reasons else "")
+            + (f" [{parts}]" if parts else "")
+        )
     if isinstance(event, ev.EngineError):
         return f"error: {event.message}"
     if isinstance(event, ev.EngineStopped):

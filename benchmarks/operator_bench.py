@@ -1,7 +1,8 @@
-"""The journal's measurements (issue 10, item 8): its cost per event, the engine's reaction
-latency with and without it, and resuming from a journal of 100,000 events.
+"""The operator features' measurements (issue 10, item 8): the journal's cost per event,
+the engine's reaction latency with and without it, resuming from a journal of 100,000
+events, and why-not answers on the assembly cell.
 
-Run: .venv/bin/python benchmarks/journal_bench.py [--changes N] [--events N]
+Run: .venv/bin/python benchmarks/operator_bench.py [--changes N] [--events N]
 
 1. Cost per event: `Journal.record` of a state change, and `Journal.commit` of a memory in
    which one value changed, on the 100-variable reflex model (medians over many).
@@ -11,8 +12,12 @@ Run: .venv/bin/python benchmarks/journal_bench.py [--changes N] [--events N]
 3. Resume: a journal with `--events` events (default 100,000) and the memory of a
    100-variable model; the time to open it, read its memory and restore an engine from it
    (target ≤ 1 s), and, for comparison, the time to read every event back.
+4. Why not? on the assembly cell, run in virtual time: at 0.5, 2, 4 and 6 s, every
+   transition, operation and intention is asked about; median and slowest answer, per kind
+   of subject (target ≤ 10 ms).
 
-Prints a Markdown table for docs/performance.md and writes benchmarks/results/journal_bench.json.
+Prints a Markdown table for docs/performance.md and writes
+benchmarks/results/operator_bench.json.
 """
 
 from __future__ import annotations
@@ -31,10 +36,16 @@ from typing import Any
 from engine_bench import TimingDriver, engine_for, reflex_model
 from reporting import environment, ms
 
+from seqplan import load_model
+from seqplan.backends.guards import guarded
 from seqplan.runtime import events as ev
+from seqplan.runtime.clock import virtual_event_loop
+from seqplan.runtime.engine import Engine
 from seqplan.runtime.journal import Journal, JournalReader
+from seqplan.tui.run import build_engine
 
-RESULTS = Path(__file__).resolve().parent / "results" / "journal_bench.json"
+RESULTS = Path(__file__).resolve().parent / "results" / "operator_bench.json"
+ASSEMBLY = Path(__file__).resolve().parent.parent / "examples" / "assembly_cell.yaml"
 
 
 def cost_per_event(samples: int, folder: Path) -> dict[str, float]:
@@ -123,6 +134,38 @@ def resume(events: int, folder: Path) -> dict[str, float]:
     }
 
 
+def why_not_latency() -> dict[str, dict[str, float]]:
+    model = guarded(load_model(ASSEMBLY))
+    engine, _ = build_engine(model, [], None, seed=0, virtual=True)
+    names = {
+        "transition": [t.name for t in engine.system.transitions],
+        "operation": list(engine.operation_states),
+        "intention": [i.name for i in model.intentions],
+    }
+    times: dict[str, list[float]] = {kind: [] for kind in names}
+
+    def ask(engine: Engine) -> None:
+        for kind, subjects in names.items():
+            for name in subjects:
+                started = time.perf_counter()
+                engine.why_not(name)
+                times[kind].append(time.perf_counter() - started)
+
+    async def main() -> None:
+        loop = asyncio.get_running_loop()
+        for at in (0.5, 2.0, 4.0, 6.0):
+            loop.call_later(at, ask, engine)
+        await engine.run(until=60.0)
+
+    loop = virtual_event_loop()
+    with asyncio.Runner(loop_factory=lambda: loop) as runner:
+        runner.run(main())
+    return {
+        kind: {"asked": float(len(t)), "median": statistics.median(t), "slowest": max(t)}
+        for kind, t in times.items()
+    }
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--changes", type=int, default=2000)
@@ -135,6 +178,7 @@ def main(argv: list[str] | None = None) -> int:
         report["reaction without"] = reaction(args.changes, None)
         report["reaction with"] = reaction(args.changes, Journal(folder / "reaction.sqlite"))
         report["resume"] = resume(args.events, folder)
+    report["why not"] = why_not_latency()
     RESULTS.parent.mkdir(exist_ok=True)
     RESULTS.write_text(json.dumps(report, indent=2) + "\n")
     cost, off, on, back = (
@@ -161,6 +205,11 @@ def main(argv: list[str] | None = None) -> int:
         f"({back['file MB']:.1f} MB): open, read the memory, restore | {ms(back['resume'])} ms |"
     )
     print(f"| for comparison: read those events back | {ms(back['read every event'])} ms |")
+    for kind, t in report["why not"].items():
+        print(
+            f"| why not?, assembly cell, {int(t['asked'])} {kind} questions: median / slowest | "
+            f"{ms(t['median'])} / {ms(t['slowest'])} ms |"
+        )
     return 0
 
 
