@@ -9,6 +9,8 @@ commands:
   - {at: 12s, correct: {product: none}, why: "taken off the belt by hand"}
   - {when: "conveyor.s1", clear: conveyor.arrive}
   - {at: 1s, start: assemble}      # also cancel (a name or #number) and restart
+  - {when: "nutrunner.at == robot", confirm: nutrunner.put_back, by: anna}   # done by hand
+  - {at: 20s, explain: tighten_b3} # a question: why not?
 ```
 
 The fault script's family: each command is given once, at a time after the engine started
@@ -113,6 +115,9 @@ class _Reader(ScriptReader):
             Action.RESTART: [i.name for i in model.intentions],
             Action.CLEAR: sorted(
                 t.name for t in model.all_transitions if t.kind is TransitionKind.EFFECT
+            ),
+            Action.CONFIRM: sorted(
+                t.name for t in model.all_transitions if t.kind is TransitionKind.MAINTENANCE
             ),
         }
 
@@ -222,6 +227,7 @@ class _Reader(ScriptReader):
                 Action.HOLD: "operation",
                 Action.RELEASE: "operation",
                 Action.CLEAR: "effect",
+                Action.CONFIRM: "maintenance transition",
             }.get(action, "intention")
             if action in (Action.PAUSE, Action.RESUME):
                 message = f"`{key}:` takes `{CELL}` (the whole cell)"

@@ -31,6 +31,9 @@ class Action(StrEnum):
     """Estimated or decision variables the controller believes wrongly (`values`)."""
     CLEAR = "clear"
     """A failed effect: planned with again."""
+    CONFIRM = "confirm"
+    """A maintenance step an operator does (or did) by hand: its goal, estimated and decision
+    writes are applied, its measured writes awaited (SEMANTICS §10)."""
 
 
 CELL = "cell"
@@ -41,7 +44,8 @@ CELL = "cell"
 class Command:
     action: Action
     target: str = ""
-    """The operation, intention (or `#number`), effect, or `cell`; empty for correct."""
+    """The operation, intention (or `#number`), effect, maintenance transition, or `cell`;
+    empty for correct."""
     values: Mapping[str, Value] = field(default_factory=dict)
     """For correct: each variable's true value."""
     by: str = "operator"

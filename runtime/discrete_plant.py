@@ -26,7 +26,7 @@ from seqplan.model import Model, TransitionKind, VarKind
 from seqplan.runtime.drivers import ControllerLink
 from seqplan.runtime.faults import Fault, FaultScript
 from seqplan.runtime.journal import Memory
-from seqplan.semantics import holds
+from seqplan.semantics import evaluate, holds
 from seqplan.system import CompiledTransition, System
 
 SAFETY = 0.8
@@ -82,7 +82,9 @@ class DiscretePlant:
     def follow(self, memory: Callable[[], Mapping[str, Value]]) -> Callable[[object], None]:
         """Read the controller's estimated and decision variables from `memory` (the engine's
         state); returns a bus listener that re-evaluates the effects when that memory
-        changes (`engine.bus.listen(plant.follow(lambda: engine.runner.state))`)."""
+        changes (`engine.bus.listen(plant.follow(lambda: engine.runner.state))`), and plays
+        the person who confirmed a maintenance step: its measured writes happen after the
+        default delay (`command` events, `confirm` accepted)."""
         self._memory = memory
         remembered = {
             n
@@ -94,8 +96,30 @@ class DiscretePlant:
             changes = getattr(event, "changes", None)
             if self._link is not None and changes and remembered & set(changes):
                 self._after_change()
+            confirmed = getattr(event, "command", "") == "confirm" and getattr(
+                event, "accepted", False
+            )
+            if confirmed and self._loop is not None:
+                name = str(getattr(event, "target", ""))
+                self._loop.call_later(self.script.delays.default, self._maintain, name)
 
         return listener
+
+    def _maintain(self, name: str) -> None:
+        """A person does a maintenance step in the world: its measured writes."""
+        transition = self.model.transition(name)
+        view = self._view()
+        changed = {
+            a.target: value
+            for a in transition.actions
+            if a.value is not None
+            and self.model.variables[a.target].kind is VarKind.MEASURED
+            and (value := evaluate(a.value, view)) != self.state[a.target]
+        }
+        if changed:
+            self.state.update(changed)
+            self._report(changed)
+            self._after_change()
 
     def _view(self) -> dict[str, Value]:
         """The world as the effects' guards see it: the plant's state, with the controller's

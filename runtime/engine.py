@@ -29,12 +29,13 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
 from typing import TypeVar
 
-from seqplan.domains import Value
+from seqplan.domains import Value, format_value
 from seqplan.expr import TRUE, Expr, variables_of
 from seqplan.model import Model, TransitionKind, VarKind
 from seqplan.operation_planning import OperationPlan, OperationProblem, OperationResult
 from seqplan.planning import Mode, Plan, PlanningProblem, PlanResult, PlanStatus
 from seqplan.protocols import CancelToken, OperationPlanner, Planner
+from seqplan.recovery import maintenance_names, recovery_model
 from seqplan.runtime import events as ev
 from seqplan.runtime import why_not
 from seqplan.runtime.commands import CELL, Action, Answer, Command, refused
@@ -53,7 +54,7 @@ from seqplan.runtime.runner_state import (
 from seqplan.runtime.schedule import Completion, Schedule
 from seqplan.runtime.tick import TickResult, tick
 from seqplan.runtime.why_not import WhyNot
-from seqplan.semantics import holds
+from seqplan.semantics import evaluate, holds
 from seqplan.system import System, compile_expr
 
 R = TypeVar("R")
@@ -64,8 +65,9 @@ OperationPlannerFactory = Callable[[Model], OperationPlanner]
 STORM = 20
 """Plans invalidated at one instant before the engine stops asking (`_replan_storm`)."""
 
-ROLES = ("transitions", "alone", "recheck")
-"""Transition-planning roles; each has a planner of its own (they may run at once)."""
+ROLES = ("transitions", "alone", "recheck", "recovery")
+"""Transition-planning roles; each has a planner of its own (they may run at once). The
+recovery role's plans on the model with maintenance transitions as steps (SEMANTICS §10)."""
 
 
 @dataclass(frozen=True)
@@ -165,6 +167,12 @@ class Engine:
         """Operation → who holds it and why (operator commands)."""
         self.paused: str | None = None
         """Who paused the cell and why, while it is paused."""
+        self.suggestions: dict[str, ev.Suggested] = {}
+        """Operation in error → the maintenance suggested to bring it back."""
+        self.awaiting: dict[str, dict[str, Value]] = {}
+        """Confirmed maintenance step → the measured values it will bring (awaited)."""
+        self._maintenance = maintenance_names(model)
+        self._recovery_model: Model | None = None
         self.intentions: list[IntentionRun] = []
         self._numbers = itertools.count(1)
         self._completion_of: dict[str, tuple[str, str | None]] = {}
@@ -293,6 +301,7 @@ class Engine:
             Action.RESTART: self._restart,
             Action.CORRECT: self._correct,
             Action.CLEAR: self._clear,
+            Action.CONFIRM: self._confirm,
         }
         answer = handlers[command.action](command)
         self._publish(
@@ -527,7 +536,7 @@ class Engine:
         self._request(level, "corrected: " + ", ".join(changes))
         if self._started:
             self._update_intentions()
-        return Answer(True, tuple(f"{n} := {v}" for n, v in changes.items()))
+        return Answer(True, tuple(f"{n} := {format_value(v)}" for n, v in changes.items()))
 
     def _clear(self, command: Command) -> Answer:
         effect = command.target
@@ -541,6 +550,71 @@ class Engine:
         if self._recheck_now is not None:
             self._recheck_now.set()
         return Answer(True, (f"{effect} cleared: planned with again",))
+
+    def _confirm(self, command: Command) -> Answer:
+        """A maintenance step done by hand: refused unless it is one whose guard holds now;
+        then its goal, estimated and decision writes are applied at once and its measured
+        writes awaited, and what is in error is rechecked."""
+        name = command.target
+        if name not in self._maintenance:
+            known = ", ".join(sorted(self._maintenance)) or "none"
+            return refused(f"{name} is not a maintenance transition (the model's: {known})")
+        transition = self.model.transition(name)
+        state = self.runner.state
+        false = why_not.false_conjuncts(transition.guard, state)
+        if false:
+            return refused(f"{name} cannot be done now: its guard is false: {' && '.join(false)}")
+        if any(a.value is None for a in transition.actions):
+            return refused(f"{name} chooses a value (`:= ?`): correct the variables instead")
+        writes = {a.target: evaluate(a.value, state) for a in transition.actions if a.value}
+        measured = {
+            n: v
+            for n, v in writes.items()
+            if self.model.variables[n].kind is VarKind.MEASURED and state[n] != v
+        }
+        applied = {
+            n: v
+            for n, v in writes.items()
+            if self.model.variables[n].kind is not VarKind.MEASURED and state[n] != v
+        }
+        if applied:
+            self.runner = replace(self.runner, state={**state, **applied})
+            self._publish(ev.StateChanged, changes=applied)
+            goals = {
+                n: v for n, v in applied.items() if self.model.variables[n].kind is VarKind.GOAL
+            }
+            self._send_goals(goals)
+        changed = [f"{name} confirmed {self._who(command)}"]
+        changed += [f"{n} := {format_value(v)}" for n, v in applied.items()]
+        if measured:
+            self.awaiting[name] = measured
+            waits = ", ".join(f"{n} = {format_value(v)}" for n, v in measured.items())
+            changed.append(f"waiting for {waits}")
+        else:
+            self._publish(ev.MaintenanceDone, transition=name)
+        self._request("operations", f"maintenance {name} confirmed")
+        if self._recheck_now is not None:
+            self._recheck_now.set()
+        return Answer(True, tuple(changed))
+
+    def _maintenance_seen(self, updates: dict[str, Value]) -> dict[str, Value]:
+        """Measured updates that complete a confirmed maintenance step are its doing, not
+        surprises: applied here, the rest go to the tick."""
+        for name, expected in list(self.awaiting.items()):
+            if not all(updates.get(n, self.runner.state[n]) == v for n, v in expected.items()):
+                continue
+            seen = {n: v for n, v in expected.items() if n in updates}
+            for n in seen:
+                del updates[n]
+            if seen:
+                self.runner = replace(self.runner, state={**self.runner.state, **seen})
+                self._publish(ev.StateChanged, changes=seen)
+            del self.awaiting[name]
+            self._publish(ev.MaintenanceDone, transition=name)
+            self._request("operations", f"maintenance {name} done")
+            if self._recheck_now is not None:
+                self._recheck_now.set()
+        return updates
 
     # running -----------------------------------------------------------------------------
 
@@ -787,6 +861,8 @@ class Engine:
         self._heartbeats(now)
         self._check_availability(now)
         updates, self._updates = self._updates, {}
+        if self.awaiting:
+            updates = self._maintenance_seen(updates)
         before = self.runner.state
         disabled = self._switched_off_controlled()
         if self.paused is not None:
@@ -1463,7 +1539,10 @@ class Engine:
             result = await self._solve_quietly("recheck", problem)
             if result.status is PlanStatus.FOUND:
                 self._set_operation(op, "idle", "a plan exists again")
+                self.suggestions.pop(op, None)
                 recovered.append(op)
+            elif self._maintenance:
+                await self._suggest(op, problem)
         for run in self.intentions:
             if run.state != "error":
                 continue
@@ -1479,6 +1558,54 @@ class Engine:
             self._request("operations", "back from error: " + ", ".join(recovered))
         elif self._active_operations() and self.runner.progress is None and not self._wanted():
             self._request("transitions", "executing operations have no plan")
+
+    async def _suggest(self, op: str, problem: PlanningProblem) -> None:
+        """A recovery plan for `op` with maintenance steps: published as a suggestion when it
+        is new (the same suggestion is not repeated at every recheck)."""
+        planner = self._recovery_planner()
+        result = await self._background(lambda token: planner.plan(problem, token))
+        if self.operation_states.get(op) != "error":
+            return
+        if result.status is not PlanStatus.FOUND or result.plan is None:
+            return
+        plan = result.plan
+        steps = [i for i, s in enumerate(plan.steps) if s.transition in self._maintenance]
+        if not steps:
+            return
+        depends = plan.depends_on or tuple(frozenset(range(i)) for i in range(len(plan.steps)))
+        unblocks = tuple(
+            tuple(
+                s.transition
+                for j, s in enumerate(plan.steps)
+                if i in depends[j] and s.transition not in self._maintenance
+            )
+            for i in steps
+        )
+        names = tuple(plan.steps[i].transition for i in steps)
+        previous = self.suggestions.get(op)
+        if previous is not None and previous.steps == names:
+            return
+        suggestion = ev.Suggested(
+            self._time_or_zero(),
+            operation=op,
+            steps=names,
+            texts=tuple(self.model.transition(n).doc or n for n in names),
+            unblocks=unblocks,
+            plan=plan.transitions,
+        )
+        self.suggestions[op] = suggestion
+        self.bus.publish(suggestion)
+
+    def _recovery_planner(self) -> Planner:
+        if self._recovery_model is None:
+            self._recovery_model = recovery_model(self.model)
+        return _built(
+            self._planners,
+            "recovery",
+            self._transition_factory,
+            self._recovery_model,
+            self._locks["transitions:recovery"],
+        )
 
     async def _solve_quietly(self, role: str, problem: PlanningProblem) -> PlanResult:
         planner = self._transition_planner(role)

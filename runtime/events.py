@@ -196,6 +196,28 @@ class EngineError(Event):
 
 
 @dataclass(frozen=True)
+class Suggested(Event):
+    """Maintenance an operator could do by hand to bring `operation` back from error
+    (SEMANTICS §10): the maintenance steps of a recovery plan, in order, each with its
+    description and the plan steps it unblocks. Nothing happens until one is confirmed."""
+
+    operation: str = ""
+    steps: tuple[str, ...] = ()
+    texts: tuple[str, ...] = ()
+    unblocks: tuple[tuple[str, ...], ...] = ()
+    plan: tuple[str, ...] = ()
+    kind: ClassVar[str] = "suggested"
+
+
+@dataclass(frozen=True)
+class MaintenanceDone(Event):
+    """A confirmed maintenance step has happened: its measured writes were seen."""
+
+    transition: str = ""
+    kind: ClassVar[str] = "maintenance_done"
+
+
+@dataclass(frozen=True)
 class Explained(Event):
     """Why something does not go on (`Engine.why_not`): asked for, or when an operation or
     intention goes to error or an operation is blocked. `answer` is `WhyNot.data()`."""

@@ -32,6 +32,16 @@ from seqplan.semantics import evaluate, holds
 from seqplan.system import CompiledTransition, State, System
 
 
+class Suggestion(Protocol):
+    """A maintenance suggestion (`events.Suggested`), as an answer reads it."""
+
+    @property
+    def steps(self) -> tuple[str, ...]: ...
+
+    @property
+    def texts(self) -> tuple[str, ...]: ...
+
+
 class Engine(Protocol):
     """What an answer reads of the engine (`seqplan.runtime.engine.Engine`)."""
 
@@ -46,6 +56,9 @@ class Engine(Protocol):
     unavailable: set[str]
     intentions: list[IntentionRun]
     schedule: Schedule | None
+
+    @property
+    def suggestions(self) -> Mapping[str, Suggestion]: ...
 
     def now(self) -> float: ...
 
@@ -290,6 +303,18 @@ def _operation(engine: Engine, op: str) -> WhyNot:
     status = "blocked" if op in engine.blocked else op_state
     if op_state == "error":
         reasons.append(Reason("error", f"no plan completes it: {engine.operation_reasons[op]}"))
+        suggestion = engine.suggestions.get(op)
+        if suggestion is not None:
+            steps = ", then ".join(
+                f"{n} ({t})" for n, t in zip(suggestion.steps, suggestion.texts, strict=False)
+            )
+            reasons.append(
+                Reason(
+                    "suggested",
+                    f"maintenance would bring it back: {steps} (confirm each when done)",
+                    {"steps": list(suggestion.steps)},
+                )
+            )
     if op_state in ("executing", "error"):
         lacking = {
             variant.name or op: false_conjuncts(variant.goal, state)

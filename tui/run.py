@@ -367,6 +367,14 @@ def describe(event: ev.Event) -> str | None:
         who = f" by {event.by}" + (f" ({event.why})" if event.why else "")
         answer = "; ".join(event.changed) if event.accepted else f"refused: {event.refusal}"
         return f"command {event.command} {event.target}{who}: {answer}"
+    if isinstance(event, ev.Suggested):
+        steps = "; then ".join(
+            f"{name} ({text})" + (f", unblocking {', '.join(unblocked)}" if unblocked else "")
+            for name, text, unblocked in zip(event.steps, event.texts, event.unblocks, strict=False)
+        )
+        return f"suggestion for {event.operation}: {steps}"
+    if isinstance(event, ev.MaintenanceDone):
+        return f"maintenance {event.transition} done"
     if isinstance(event, ev.Explained):
         reasons = "; ".join(str(r.get("text", "")) for r in event.answer.get("reasons", []))
         parts = "; ".join(

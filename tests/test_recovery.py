@@ -1,0 +1,143 @@
+"""Recovery with maintenance (issue 10, item 1, SEMANTICS §10), in virtual time: an
+operation in error gets a suggestion, the maintenance steps of a recovery plan in order
+with what they unblock; nothing is done until an operator confirms; after the confirmation
+the goal and memory writes are applied, the measured ones awaited, and the cell finishes."""
+
+from __future__ import annotations
+
+from scenarios import Scenario, model_from, run_scenario
+
+from seqplan.model import TransitionKind
+from seqplan.recovery import maintenance_names, recovery_model
+from seqplan.runtime import events as ev
+from seqplan.runtime.commands import Action, Command
+from seqplan.runtime.engine import Engine
+
+JAM = """
+model: jam
+resources:
+  belt:
+    measured: {s2: bool = false, jammed: bool = false}
+    goal: {motor: bool = false}
+    estimated: {cleared: "0..3 = 0"}
+    controlled:
+      start: "!motor / motor := true"
+      stop: "motor / motor := false"
+    effects:
+      arrive: {do: "motor && !jammed && !s2 / s2 := true", timeout: 3s}
+    maintenance:
+      clear_jam:
+        do: "jammed && !motor / jammed := false, cleared := cleared + 1"
+        doc: "clear the jam by hand"
+      kick: {do: "jammed / motor := false", doc: "hit the emergency stop"}
+decisions:
+  product: "{s1, s2} = s1"
+operations:
+  move: {pre: "product == s1", goal: "belt.s2", effects: "product := s2"}
+intentions:
+  deliver: {goal: "product == s2", start: true}
+"""
+"""A belt that jams (a fault sets `jammed`): only a person can clear it, and only with the
+motor off, which the controller can do itself (`stop`) or a person (`kick`)."""
+
+JAMMED = "faults:\n  - {at: 100ms, set: {belt.jammed: true}}\n"
+
+
+def suggestions(run: Scenario) -> list[ev.Suggested]:
+    return [e for e in run.events if isinstance(e, ev.Suggested)]
+
+
+def test_the_recovery_model_plans_maintenance_like_controlled_steps() -> None:
+    model = model_from(JAM)
+    assert maintenance_names(model) == {"belt.clear_jam", "belt.kick"}
+    planned = recovery_model(model)
+    kinds = {t.name: t.kind for t in planned.all_transitions}
+    assert kinds["belt.clear_jam"] is TransitionKind.CONTROLLED
+    assert kinds["belt.arrive"] is TransitionKind.EFFECT
+    assert {t.name for t in planned.all_transitions} == {t.name for t in model.all_transitions}
+
+
+def test_without_a_confirmation_the_suggestion_stands_and_nothing_is_done() -> None:
+    run = run_scenario(model_from(JAM), faults=JAMMED, until=20.0)
+    (suggestion,) = suggestions(run)  # made once, not at every recheck
+    assert suggestion.operation == "move"
+    assert "belt.clear_jam" in suggestion.steps
+    clear = suggestion.steps.index("belt.clear_jam")
+    assert suggestion.texts[clear] == "clear the jam by hand"
+    assert "belt.arrive" in suggestion.unblocks[clear]
+    assert run.final["belt.jammed"] is True and run.final["belt.cleared"] == 0
+    assert not [e for e in run.events if isinstance(e, ev.MaintenanceDone)]
+    assert run.intention_states("deliver")[-1] == "error"
+    assert not run.violations
+
+
+def test_a_confirmed_maintenance_step_brings_the_operation_back_and_the_cell_finishes() -> None:
+    """The operator stops the belt (the controller would not: `move` is in error), clears
+    the jam and confirms; the estimated count is applied at once, the measured `jammed`
+    awaited (the discrete plant plays the person: it clears after its delay)."""
+    script = """
+commands:
+  - {when: "belt.jammed && !belt.motor", confirm: belt.clear_jam, by: anna, why: cleared it}
+"""
+    answers: list[str] = []
+
+    def stop_by_hand(engine: Engine) -> None:
+        answers.append(str(engine.command(Command(Action.CONFIRM, "belt.kick", by="anna"))))
+
+    run = run_scenario(
+        model_from(JAM),
+        faults=JAMMED,
+        commands=script,
+        actions=[(8.0, stop_by_hand)],
+        until=60.0,
+    )
+    assert answers == ["belt.kick confirmed by anna; belt.motor := false"]
+    confirmed = [
+        e for e in run.events if isinstance(e, ev.CommandAnswered) and e.target == "belt.clear_jam"
+    ]
+    (answer,) = confirmed
+    assert answer.accepted and answer.by == "anna" and answer.at == 8.0
+    assert answer.changed == (
+        "belt.clear_jam confirmed by anna: cleared it",
+        "belt.cleared := 1",
+        "waiting for belt.jammed = false",
+    )
+    done = [e for e in run.events if isinstance(e, ev.MaintenanceDone)]
+    assert [(e.transition, e.at) for e in done] == [("belt.kick", 8.0), ("belt.clear_jam", 8.5)]
+    unexpected = [e for e in run.events if isinstance(e, ev.Unexpected) and e.variable]
+    assert [e.variable for e in unexpected] == ["belt.jammed"]  # the jam, not its clearing
+    assert run.intention_states("deliver")[-2:] == ["executing", "done"]
+    assert run.final["product"] == "s2" and run.final["belt.cleared"] == 1
+    assert not run.violations
+
+
+def test_a_confirmation_is_refused_where_the_step_cannot_be_done() -> None:
+    answers: list[str] = []
+
+    def confirm(engine: Engine) -> None:
+        for name in ("belt.clear_jam", "belt.start", "belt.nothing"):
+            answers.append(str(engine.command(Command(Action.CONFIRM, name))))
+
+    run_scenario(model_from(JAM), faults=JAMMED, actions=[(0.05, confirm)], until=1.0)
+    assert answers == [
+        "refused: belt.clear_jam cannot be done now: its guard is false: belt.jammed && "
+        "!belt.motor",
+        "refused: belt.start is not a maintenance transition (the model's: belt.clear_jam, "
+        "belt.kick)",
+        "refused: belt.nothing is not a maintenance transition (the model's: belt.clear_jam, "
+        "belt.kick)",
+    ]
+
+
+def test_why_not_names_the_suggestion() -> None:
+    found = []
+    run_scenario(
+        model_from(JAM),
+        faults=JAMMED,
+        actions=[(7.0, lambda e: found.append(e.why_not("move")))],
+        until=8.0,
+    )
+    (answer,) = found
+    assert answer.status == "error"
+    (suggested,) = [r for r in answer.reasons if r.kind == "suggested"]
+    assert "belt.clear_jam (clear the jam by hand)" in suggested.text
