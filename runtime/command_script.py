@@ -119,6 +119,12 @@ class _Reader(ScriptReader):
             Action.CONFIRM: sorted(
                 t.name for t in model.all_transitions if t.kind is TransitionKind.MAINTENANCE
             ),
+            Action.ACK: sorted(
+                t.name
+                for t in model.all_transitions
+                if t.kind is TransitionKind.EFFECT
+                and t.resource in {r.name for r in model.resources if r.operator}
+            ),
         }
 
     def script(self, root: Any) -> CommandScript:
@@ -228,6 +234,7 @@ class _Reader(ScriptReader):
                 Action.RELEASE: "operation",
                 Action.CLEAR: "effect",
                 Action.CONFIRM: "maintenance transition",
+                Action.ACK: "effect of an operator resource",
             }.get(action, "intention")
             if action in (Action.PAUSE, Action.RESUME):
                 message = f"`{key}:` takes `{CELL}` (the whole cell)"

@@ -31,6 +31,9 @@ class Action(StrEnum):
     """Estimated or decision variables the controller believes wrongly (`values`)."""
     CLEAR = "clear"
     """A failed effect: planned with again."""
+    ACK = "ack"
+    """A person's work (an effect of an `operator: true` resource) acknowledged as done:
+    its measured writes are taken as if a sensor had seen them."""
     CONFIRM = "confirm"
     """A maintenance step an operator does (or did) by hand: its goal, estimated and decision
     writes are applied, its measured writes awaited (SEMANTICS §10)."""

@@ -84,7 +84,8 @@ class DiscretePlant:
         state); returns a bus listener that re-evaluates the effects when that memory
         changes (`engine.bus.listen(plant.follow(lambda: engine.runner.state))`), and plays
         the person who confirmed a maintenance step: its measured writes happen after the
-        default delay (`command` events, `confirm` accepted)."""
+        default delay (`command` events, `confirm` accepted), and the person whose work was
+        acknowledged (`ack`: it is done in the world at once)."""
         self._memory = memory
         remembered = {
             n
@@ -96,17 +97,20 @@ class DiscretePlant:
             changes = getattr(event, "changes", None)
             if self._link is not None and changes and remembered & set(changes):
                 self._after_change()
-            confirmed = getattr(event, "command", "") == "confirm" and getattr(
-                event, "accepted", False
-            )
-            if confirmed and self._loop is not None:
-                name = str(getattr(event, "target", ""))
+            command = getattr(event, "command", "")
+            if not getattr(event, "accepted", False) or self._loop is None:
+                return
+            name = str(getattr(event, "target", ""))
+            if command == "confirm":  # the person does it now
                 self._loop.call_later(self.script.delays.default, self._maintain, name)
+            elif command == "ack":  # the person has done it
+                self._maintain(name)
 
         return listener
 
     def _maintain(self, name: str) -> None:
-        """A person does a maintenance step in the world: its measured writes."""
+        """A person does a maintenance step or their work in the world: its measured
+        writes."""
         transition = self.model.transition(name)
         view = self._view()
         changed = {

@@ -172,6 +172,7 @@ class Engine:
         self.awaiting: dict[str, dict[str, Value]] = {}
         """Confirmed maintenance step → the measured values it will bring (awaited)."""
         self._maintenance = maintenance_names(model)
+        self._people = frozenset(r.name for r in model.resources if r.operator)
         self._recovery_model: Model | None = None
         self.intentions: list[IntentionRun] = []
         self._numbers = itertools.count(1)
@@ -302,6 +303,7 @@ class Engine:
             Action.CORRECT: self._correct,
             Action.CLEAR: self._clear,
             Action.CONFIRM: self._confirm,
+            Action.ACK: self._ack,
         }
         answer = handlers[command.action](command)
         self._publish(
@@ -597,6 +599,69 @@ class Engine:
             self._recheck_now.set()
         return Answer(True, tuple(changed))
 
+    def _ack(self, command: Command) -> Answer:
+        """A person says they did their work (an effect of an operator resource): refused
+        unless its guard holds now; then its measured writes are reported as a driver would,
+        and the next tick observes the effect."""
+        name = command.target
+        people = {r.name for r in self.model.resources if r.operator}
+        mine = [
+            t.name
+            for t in self.model.all_transitions
+            if t.kind is TransitionKind.EFFECT and t.resource in people
+        ]
+        if name not in mine:
+            return refused(
+                f"{name} is not a person's work (the effects of operator resources: "
+                f"{', '.join(mine) or 'none'})"
+            )
+        transition = self.model.transition(name)
+        state = self.runner.state
+        false = why_not.false_conjuncts(transition.guard, state)
+        if false:
+            return refused(f"{name} cannot have happened: its guard is false: {' && '.join(false)}")
+        writes = {
+            a.target: evaluate(a.value, state)
+            for a in transition.actions
+            if a.value is not None and self.model.variables[a.target].kind is VarKind.MEASURED
+        }
+        self.report(writes)
+        shown = ", ".join(f"{n} = {format_value(v)}" for n, v in writes.items())
+        return Answer(True, (f"{name} acknowledged {self._who(command)}: {shown}",))
+
+    def _instruct(self, resource: str, values: Mapping[str, Value]) -> None:
+        """Goal values for a person, published as a work instruction."""
+        found = next(r for r in self.model.resources if r.name == resource)
+        doc = ""
+        for t in found.transitions:
+            if t.kind is TransitionKind.CONTROLLED and t.doc:
+                fixed = {a.target: a.value for a in t.actions}
+                if set(fixed) == set(values) and all(
+                    v is not None and evaluate(v, self.runner.state) == values[n]
+                    for n, v in fixed.items()
+                ):
+                    doc = t.doc
+        what = ", ".join(f"{n.split('.', 1)[-1]} = {format_value(v)}" for n, v in values.items())
+        progress = self.runner.progress
+        expected: list[str] = []
+        if progress is not None:
+            for index in progress.pending():
+                step = progress.plan.steps[index].transition
+                compiled = self.system.by_name.get(step)
+                if compiled is None or compiled.kind is not TransitionKind.EFFECT:
+                    continue
+                if compiled.transition.resource == resource:
+                    expected.append(step)
+        self._publish(
+            ev.WorkInstruction,
+            resource=resource,
+            who=found.doc or resource,
+            instruction=doc or what,
+            values=values,
+            expected=tuple(expected),
+            texts=tuple(self.model.transition(n).doc for n in expected),
+        )
+
     def _maintenance_seen(self, updates: dict[str, Value]) -> dict[str, Value]:
         """Measured updates that complete a confirmed maintenance step are its doing, not
         surprises: applied here, the rest go to the tick."""
@@ -714,7 +779,8 @@ class Engine:
                 n: v
                 for n, v in self.runner.state.items()
                 if self.model.variables[n].kind is VarKind.GOAL
-            }
+            },
+            instruct=False,
         )
         if not self.intentions:
             for intention in self.model.intentions:
@@ -978,8 +1044,10 @@ class Engine:
 
     # drivers -----------------------------------------------------------------------------
 
-    def _send_goals(self, goals: Mapping[str, Value]) -> None:
-        """Goal values to the drivers, once what they follow from is in the journal."""
+    def _send_goals(self, goals: Mapping[str, Value], *, instruct: bool = True) -> None:
+        """Goal values to the drivers, once what they follow from is in the journal; for a
+        person, also as a work instruction (`instruct`: not for the values every start
+        sends)."""
         if goals:
             self._commit()
         by_driver: dict[int, dict[str, Value]] = {}
@@ -998,6 +1066,8 @@ class Engine:
                 driver.send_goals(values)
         for resource, values in by_resource.items():
             self._publish(ev.GoalsSent, resource=resource, values=values)
+            if resource in self._people and instruct:
+                self._instruct(resource, values)
 
     def _heartbeats(self, now: float) -> None:
         if now - self._last_heartbeat >= self.defaults.availability_timeout / 5:

@@ -196,6 +196,21 @@ class EngineError(Event):
 
 
 @dataclass(frozen=True)
+class WorkInstruction(Event):
+    """Goal values for a person (an `operator: true` resource, SEMANTICS §7), shown as work
+    instructions instead of sent to a device: who, what (the instruction), and what the
+    plan now expects them to do (their effects, in order, with their descriptions)."""
+
+    resource: str = ""
+    who: str = ""
+    instruction: str = ""
+    values: Mapping[str, Value] = field(default_factory=dict)
+    expected: tuple[str, ...] = ()
+    texts: tuple[str, ...] = ()
+    kind: ClassVar[str] = "work_instruction"
+
+
+@dataclass(frozen=True)
 class Suggested(Event):
     """Maintenance an operator could do by hand to bring `operation` back from error
     (SEMANTICS §10): the maintenance steps of a recovery plan, in order, each with its

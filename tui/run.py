@@ -367,6 +367,14 @@ def describe(event: ev.Event) -> str | None:
         who = f" by {event.by}" + (f" ({event.why})" if event.why else "")
         answer = "; ".join(event.changed) if event.accepted else f"refused: {event.refusal}"
         return f"command {event.command} {event.target}{who}: {answer}"
+    if isinstance(event, ev.WorkInstruction):
+        then = "; ".join(
+            f"{name} ({text})" if text else name
+            for name, text in zip(event.expected, event.texts, strict=False)
+        )
+        return f"instruction for {event.resource}: {event.instruction}" + (
+            f" (expected: {then})" if then else ""
+        )
     if isinstance(event, ev.Suggested):
         steps = "; then ".join(
             f"{name} ({text})" + (f", unblocking {', '.join(unblocked)}" if unblocked else "")
