@@ -55,6 +55,14 @@ class Scripted:
 class CommandScript:
     commands: tuple[Scripted, ...] = ()
 
+    @property
+    def starts_intentions(self) -> bool:
+        """Whether some command starts an intention (so a run without one has work)."""
+        return any(
+            s.command is not None and s.command.action in (Action.START, Action.RESTART)
+            for s in self.commands
+        )
+
     def attach(self, engine: Engine) -> None:
         """Give each command to `engine` at its time or on its condition, from the loop (never
         inside another event's handling)."""

@@ -72,6 +72,28 @@ class DiscretePlant:
             t for t in self.system.transitions if t.kind is TransitionKind.AUTOMATIC
         )
 
+    def change_model(self, model: Model) -> None:
+        """The engine runs a changed model (SEMANTICS §11): the simulated world gets its new
+        resources and variables (at their initial values) and loses the removed ones."""
+        self.model = model
+        self.resources = tuple(r.name for r in model.resources)
+        self.system = System(model, spontaneous=True)
+        self.state = {
+            n: self.state[n] if n in self.state and v.domain.contains(self.state[n]) else v.initial
+            for n, v in model.variables.items()
+        }
+        self._effects = tuple(t for t in self.system.transitions if t.kind is TransitionKind.EFFECT)
+        self._mirrored = tuple(
+            t for t in self.system.transitions if t.kind is TransitionKind.AUTOMATIC
+        )
+        for name in [n for n in self._pending if n not in self.system.by_name]:
+            self._cancel_pending(name)
+        if self._link is not None:
+            self._link.report(self._measured())
+            for resource in self.resources:
+                self._link.alive(resource)
+            self._after_change()
+
     def restore(self, memory: Memory) -> None:
         """Before it starts: the world as the journal last saw it (a simulated world dies
         with its process; a real cell simply still is where it was)."""

@@ -30,6 +30,7 @@ from dataclasses import dataclass, replace
 from typing import TypeVar
 
 from seqplan.domains import Value, format_value
+from seqplan.errors import ModelErrors
 from seqplan.expr import TRUE, Expr, variables_of
 from seqplan.model import Model, TransitionKind, VarKind
 from seqplan.operation_planning import OperationPlan, OperationProblem, OperationResult
@@ -42,6 +43,7 @@ from seqplan.runtime.commands import CELL, Action, Answer, Command, refused
 from seqplan.runtime.drivers import Driver
 from seqplan.runtime.intentions import IntentionRun
 from seqplan.runtime.journal import FailedMemory, IntentionMemory, Journal, Memory
+from seqplan.runtime.model_change import Change, prepare_change
 from seqplan.runtime.plan_check import plan_still_reaches
 from seqplan.runtime.quiet import quiet_goal
 from seqplan.runtime.runner_state import (
@@ -133,9 +135,7 @@ class Engine:
         stuck_periods: int = 5,
         journal: Journal | None = None,
     ) -> None:
-        self.model = model
-        self.system = System(model)
-        self.defaults = model.defaults
+        self._derive(model)
         self.bus = ev.EventBus()
         self.journal = journal
         if journal is not None:
@@ -171,39 +171,11 @@ class Engine:
         """Operation in error → the maintenance suggested to bring it back."""
         self.awaiting: dict[str, dict[str, Value]] = {}
         """Confirmed maintenance step → the measured values it will bring (awaited)."""
-        self._maintenance = maintenance_names(model)
-        self._people = frozenset(r.name for r in model.resources if r.operator)
-        self._recovery_model: Model | None = None
         self.intentions: list[IntentionRun] = []
         self._numbers = itertools.count(1)
-        self._completion_of: dict[str, tuple[str, str | None]] = {}
-        self._completions: dict[str, frozenset[str]] = {}
-        for op in model.operations:
-            names = []
-            for variant, t in zip(op.variants, op.transitions(), strict=True):
-                self._completion_of[t.name] = (op.name, variant.name)
-                names.append(t.name)
-            self._completions[op.name] = frozenset(names)
-        self._uses = {op.name: self._resources_used(op.name) for op in model.operations}
-        self._writes = {
-            op.name: frozenset(a.target for v in op.variants for a in v.effects)
-            for op in model.operations
-        }
-        self._resource_transitions = {
-            r.name: frozenset(
-                t.name
-                for t in r.transitions
-                if t.kind in (TransitionKind.CONTROLLED, TransitionKind.EFFECT)
-            )
-            for r in model.resources
-        }
-        self._all_controlled = frozenset(
-            t.name for t in self.system.transitions if t.kind is TransitionKind.CONTROLLED
-        )
-        self._controlled_of = {
-            r.name: frozenset(t.name for t in r.transitions if t.kind is TransitionKind.CONTROLLED)
-            for r in model.resources
-        }
+        self._retired: list[Planner | OperationPlanner] = []
+        """Planners of a model changed since: closed when the run ends (a thread may still
+        be using one)."""
 
         self.schedule: Schedule | None = None
         self.plan_number = 0
@@ -243,7 +215,103 @@ class Engine:
         self.start_up_seconds = 0.0
         self._busy_until = 0.0
 
+    def _derive(self, model: Model) -> None:
+        """What the engine keeps of its model: the compiled system and the tables of
+        operations, resources and transitions it looks things up in."""
+        self.model = model
+        self.system = System(model)
+        self.defaults = model.defaults
+        self._maintenance = maintenance_names(model)
+        self._people = frozenset(r.name for r in model.resources if r.operator)
+        self._recovery_model: Model | None = None
+        self._completion_of: dict[str, tuple[str, str | None]] = {}
+        self._completions: dict[str, frozenset[str]] = {}
+        for op in model.operations:
+            names = []
+            for variant, t in zip(op.variants, op.transitions(), strict=True):
+                self._completion_of[t.name] = (op.name, variant.name)
+                names.append(t.name)
+            self._completions[op.name] = frozenset(names)
+        self._uses = {op.name: self._resources_used(op.name) for op in model.operations}
+        self._writes = {
+            op.name: frozenset(a.target for v in op.variants for a in v.effects)
+            for op in model.operations
+        }
+        self._resource_transitions = {
+            r.name: frozenset(
+                t.name
+                for t in r.transitions
+                if t.kind in (TransitionKind.CONTROLLED, TransitionKind.EFFECT)
+            )
+            for r in model.resources
+        }
+        self._all_controlled = frozenset(
+            t.name for t in self.system.transitions if t.kind is TransitionKind.CONTROLLED
+        )
+        self._controlled_of = {
+            r.name: frozenset(t.name for t in r.transitions if t.kind is TransitionKind.CONTROLLED)
+            for r in model.resources
+        }
+
     # the public API ----------------------------------------------------------------------
+
+    def change_model(self, model: Model, by: str = "operator") -> Change:
+        """Run `model` (guarded) from now on (SEMANTICS §11), keeping the running state,
+        the intentions, the operations' states, failed effects and holds; raises
+        `ModelErrors` when the change is refused (`model_change.prepare_change`), and then
+        nothing changed. The planners are rebuilt on their next use and everything replans."""
+        unfinished = {r.name for r in self.intentions if not r.finished}
+        executing = {op for op, s in self.operation_states.items() if s in ("executing", "error")}
+        try:
+            change = prepare_change(
+                self.model, model, self.runner.state, unfinished=unfinished, executing=executing
+            )
+        except ModelErrors as errors:
+            self._publish(
+                ev.ModelChanged, accepted=False, by=by, refusal="; ".join(e.message for e in errors)
+            )
+            raise
+        self._retired += [*self._planners.values(), *self._op_planners.values()]
+        self._planners, self._op_planners = {}, {}
+        if self._token is not None:
+            self._token.cancel()
+        self._derive(change.model)
+        carried = change.state
+        self.runner = replace(
+            initial_runner_state(self.system, carried),
+            failed=tuple(
+                replace(f, state={n: f.state.get(n, v) for n, v in carried.items()})
+                for f in self.runner.failed
+                if f.name in self.system.by_name
+            ),
+            in_progress=tuple(
+                replace(e, start={n: e.start.get(n, v) for n, v in carried.items()})
+                for e in self.runner.in_progress
+                if e.name in self.system.by_name
+            ),
+        )
+        self.problem, self.plan_number, self.schedule = None, 0, None
+        self.operation_states = {
+            op.name: self.operation_states.get(op.name, "idle") for op in model.operations
+        }
+        self.operation_reasons = {
+            op.name: self.operation_reasons.get(op.name, "") for op in model.operations
+        }
+        self.held = {op: why for op, why in self.held.items() if op in self.operation_states}
+        self.blocked = {op: why for op, why in self.blocked.items() if op in self.operation_states}
+        self.suggestions = {}
+        intentions = {i.name: i for i in model.intentions}
+        for run in self.intentions:
+            if run.name in intentions:
+                run.intention = intentions[run.name]
+        self._publish(
+            ev.ModelChanged, accepted=True, by=by, added=change.added, removed=change.removed
+        )
+        self._commit()
+        self._request("operations", "the model changed")
+        if self._recheck_now is not None:
+            self._recheck_now.set()
+        return change
 
     def now(self) -> float:
         """Seconds since the engine started, on the loop's clock."""
@@ -320,6 +388,22 @@ class Engine:
         if answer.accepted:
             self._wakeup()
         return answer
+
+    def drivers_changed(self) -> None:
+        """The drivers serve other resources now (after a model change): goal values go by
+        the new map, and every resource a driver serves is seen from now on."""
+        self._driver_of = {r: d for d in self._drivers for r in d.resources}
+        now = self._time_or_zero()
+        self._last_seen = {r: self._last_seen.get(r, now) for r in self._driver_of}
+        self.unavailable &= set(self._driver_of)
+        self._send_goals(
+            {
+                n: v
+                for n, v in self.runner.state.items()
+                if self.model.variables[n].kind is VarKind.GOAL
+            },
+            instruct=False,
+        )
 
     def why_not(self, name: str) -> WhyNot:
         """What keeps a transition, an operation or an intention (`name`, or `name#N` for
@@ -726,6 +810,8 @@ class Engine:
                 token.cancel()
             if self._executor is not None:  # no planner is closed while a thread still uses it
                 await asyncio.to_thread(self._executor.shutdown, wait=True, cancel_futures=True)
+            for retired in self._retired:
+                retired.close()
             for planner in self._planners.values():
                 planner.close()
             for op_planner in self._op_planners.values():

@@ -196,6 +196,19 @@ class EngineError(Event):
 
 
 @dataclass(frozen=True)
+class ModelChanged(Event):
+    """The engine was given a new model (SEMANTICS §11): what it adds and removes, or why
+    it was refused (and the old model runs on)."""
+
+    accepted: bool = True
+    by: str = ""
+    added: tuple[str, ...] = ()
+    removed: tuple[str, ...] = ()
+    refusal: str = ""
+    kind: ClassVar[str] = "model_changed"
+
+
+@dataclass(frozen=True)
 class WorkInstruction(Event):
     """Goal values for a person (an `operator: true` resource, SEMANTICS §7), shown as work
     instructions instead of sent to a device: who, what (the instruction), and what the

@@ -393,6 +393,11 @@ def guards(model: str, as_json: bool) -> None:
 )
 @click.option("--no-journal", is_flag=True, help="Do not journal the run.")
 @click.option(
+    "--watch",
+    is_flag=True,
+    help="Run the model file's changes as they are saved (refused ones are reported).",
+)
+@click.option(
     "--resume",
     type=click.Path(dir_okay=False),
     metavar="FILE",
@@ -414,6 +419,7 @@ def run(
     as_json: bool,
     journal: str | None,
     no_journal: bool,
+    watch: bool,
     resume: str | None,
 ) -> None:
     """Run the cell headless: plan, act, watch, replan, until the intentions are done."""
@@ -446,6 +452,7 @@ def run(
         journal=journal,
         no_journal=no_journal,
         resume=resume,
+        watch=watch,
     )
     sys.exit(run_model(load_model(Path(model)), options))
 

@@ -40,6 +40,7 @@ from seqplan.runtime.engine import Engine, Summary
 from seqplan.runtime.event_log import EventLogger
 from seqplan.runtime.faults import FaultScript, load_faults
 from seqplan.runtime.journal import Journal, JournalError, JournalReader, Memory
+from seqplan.tui.watch import ModelWatcher
 
 EXIT_INTERRUPTED = 130
 EXIT_TERMINATED = 143
@@ -64,6 +65,8 @@ class RunOptions:
     no_journal: bool = False
     resume: str | None = None
     """A journal to go on from (and to go on writing)."""
+    watch: bool = False
+    """Run the model file's changes as they are saved (`tui.watch`)."""
 
 
 @dataclass(frozen=True)
@@ -99,9 +102,14 @@ def prepare(model: Model, options: RunOptions) -> Prepared:
         )
     if not names and options.resume is None:
         names = [i.name for i in model.intentions if i.start]
-    if not names and options.resume is None:
+    script = FaultScript() if options.faults is None else load_faults(options.faults, model)
+    commands = (
+        CommandScript() if options.commands is None else load_commands(options.commands, model)
+    )
+    if not names and options.resume is None and not commands.starts_intentions:
         hint = (
-            f"name one with --intent NAME ({listing}) or give --goal EXPR"
+            f"name one with --intent NAME ({listing}), give --goal EXPR, or start one from "
+            "a command script"
             if known
             else "give --goal EXPR (the model has no intentions)"
         )
@@ -109,10 +117,6 @@ def prepare(model: Model, options: RunOptions) -> Prepared:
             f"nothing to run: no intention of the model has `start: true`; {hint}",
             Location(model.source or f"model {model.name}"),
         )
-    script = FaultScript() if options.faults is None else load_faults(options.faults, model)
-    commands = (
-        CommandScript() if options.commands is None else load_commands(options.commands, model)
-    )
     return Prepared(guarded(model), names, script, commands)
 
 
@@ -155,7 +159,7 @@ def run_model(model: Model, options: RunOptions, out: IO[str] | None = None) -> 
         log = _open_log(options.log)
         memory = None if options.resume is None else read_journal(options.resume).memory()
         journal = open_journal(model, options)
-        engine, _ = build_engine(
+        engine, plant = build_engine(
             prepared.model,
             prepared.intents,
             prepared.faults,
@@ -165,6 +169,13 @@ def run_model(model: Model, options: RunOptions, out: IO[str] | None = None) -> 
             memory=memory,
         )
         prepared.commands.attach(engine)
+        if options.watch:
+            if model.source is None:
+                raise ModelErrors.single("--watch needs a model file", Location("--watch"))
+            watcher = ModelWatcher(
+                Path(model.source), plant, goal=options.goal, virtual=options.virtual
+            )
+            watcher.attach(engine)
     except KeyboardInterrupt:  # Ctrl-C before anything ran: nothing to bring to rest
         print("interrupted before the run started", file=sys.stderr)
         return EXIT_INTERRUPTED
@@ -367,6 +378,12 @@ def describe(event: ev.Event) -> str | None:
         who = f" by {event.by}" + (f" ({event.why})" if event.why else "")
         answer = "; ".join(event.changed) if event.accepted else f"refused: {event.refusal}"
         return f"command {event.command} {event.target}{who}: {answer}"
+    if isinstance(event, ev.ModelChanged):
+        if not event.accepted:
+            return f"model change refused: {event.refusal}"
+        parts = [f"added {', '.join(event.added)}"] if event.added else []
+        parts += [f"removed {', '.join(event.removed)}"] if event.removed else []
+        return f"model changed by {event.by}: " + ("; ".join(parts) or "nothing added or removed")
     if isinstance(event, ev.WorkInstruction):
         then = "; ".join(
             f"{name} ({text})" if text else name
@@ -385,13 +402,13 @@ def describe(event: ev.Event) -> str | None:
         return f"maintenance {event.transition} done"
     if isinstance(event, ev.Explained):
         reasons = "; ".join(str(r.get("text", "")) for r in event.answer.get("reasons", []))
-        parts = "; ".join(
+        inner = "; ".join(
             f"{p.get('subject')}: {p.get('status')}" for p in event.answer.get("parts", [])
         )
         return (
             f"why not {event.subject}: {event.status}"
             + (f": {reasons}" if reasons else "")
-            + (f" [{parts}]" if parts else "")
+            + (f" [{inner}]" if inner else "")
         )
     if isinstance(event, ev.EngineError):
         return f"error: {event.message}"
