@@ -31,12 +31,12 @@ from typing import TypeVar
 
 from seqplan.domains import Value, format_value
 from seqplan.errors import ModelErrors
-from seqplan.expr import TRUE, Expr, variables_of
+from seqplan.expr import TRUE, Binary, Expr, variables_of
 from seqplan.model import Model, TransitionKind, VarKind
 from seqplan.operation_planning import OperationPlan, OperationProblem, OperationResult
 from seqplan.planning import Mode, Plan, PlanningProblem, PlanResult, PlanStatus
 from seqplan.protocols import CancelToken, OperationPlanner, Planner
-from seqplan.recovery import maintenance_names, recovery_model
+from seqplan.recovery import maintenance_names, recovery_model, relaxed_model
 from seqplan.runtime import events as ev
 from seqplan.runtime import why_not
 from seqplan.runtime.commands import CELL, Action, Answer, Command, refused
@@ -169,6 +169,11 @@ class Engine:
         """Who paused the cell and why, while it is paused."""
         self.suggestions: dict[str, ev.Suggested] = {}
         """Operation in error → the maintenance suggested to bring it back."""
+        self.violation_suggestion: ev.Suggested | None = None
+        """The maintenance suggested to leave a state that violates specifications."""
+        self._recovering: frozenset[str] | None = None
+        """The violated specifications the plan being followed leads back from."""
+        self._violation_planners: dict[frozenset[str], Planner] = {}
         self.awaiting: dict[str, dict[str, Value]] = {}
         """Confirmed maintenance step → the measured values it will bring (awaited)."""
         self.intentions: list[IntentionRun] = []
@@ -219,7 +224,9 @@ class Engine:
         """What the engine keeps of its model: the compiled system and the tables of
         operations, resources and transitions it looks things up in."""
         self.model = model
-        self.system = System(model)
+        # maintenance steps included: a recovery plan names them; the runner never takes
+        # one (it takes controlled steps only), they wait for an operator's confirmation
+        self.system = System(model, maintenance=True)
         self.defaults = model.defaults
         self._maintenance = maintenance_names(model)
         self._people = frozenset(r.name for r in model.resources if r.operator)
@@ -271,8 +278,12 @@ class Engine:
                 ev.ModelChanged, accepted=False, by=by, refusal="; ".join(e.message for e in errors)
             )
             raise
-        self._retired += [*self._planners.values(), *self._op_planners.values()]
-        self._planners, self._op_planners = {}, {}
+        self._retired += [
+            *self._planners.values(),
+            *self._op_planners.values(),
+            *self._violation_planners.values(),
+        ]
+        self._planners, self._op_planners, self._violation_planners = {}, {}, {}
         if self._token is not None:
             self._token.cancel()
         self._derive(change.model)
@@ -670,6 +681,10 @@ class Engine:
                 n: v for n, v in applied.items() if self.model.variables[n].kind is VarKind.GOAL
             }
             self._send_goals(goals)
+        progress = self.runner.progress
+        step = None if progress is None else progress.earliest_pending(name)
+        if progress is not None and step is not None:  # the plan's step it was
+            self.runner = replace(self.runner, progress=progress.happened(step))
         changed = [f"{name} confirmed {self._who(command)}"]
         changed += [f"{n} := {format_value(v)}" for n, v in applied.items()]
         if measured:
@@ -810,7 +825,7 @@ class Engine:
                 token.cancel()
             if self._executor is not None:  # no planner is closed while a thread still uses it
                 await asyncio.to_thread(self._executor.shutdown, wait=True, cancel_futures=True)
-            for retired in self._retired:
+            for retired in [*self._retired, *self._violation_planners.values()]:
                 retired.close()
             for planner in self._planners.values():
                 planner.close()
@@ -1107,9 +1122,12 @@ class Engine:
         names = frozenset(s.name for s in result.violations)
         for name in sorted(names - self._violated):
             self._error(f"the specification {name} is violated (by the world)", name)
-        if names and self.runner.progress is not None:
-            self._drop_plan()
+        if names - self._violated and self._recheck_now is not None:
+            self._recheck_now.set()  # the way back: suggested by the recheck
+        if names and self.runner.progress is not None and self._recovering != names:
+            self._drop_plan()  # a plan made before the violation; the way back comes next
         if self._violated and not names:
+            self.violation_suggestion, self._recovering = None, None
             self._request("transitions", "every specification holds again")
         self._violated = names
 
@@ -1687,6 +1705,8 @@ class Engine:
 
     async def _recheck(self) -> None:
         """What is in error: is there a plan again? On success it leaves error by itself."""
+        if self._violated and self._maintenance:
+            await self._suggest_way_back(self._violated)
         recovered = []
         for op, state in list(self.operation_states.items()):
             if state != "error":
@@ -1751,6 +1771,74 @@ class Engine:
         )
         self.suggestions[op] = suggestion
         self.bus.publish(suggestion)
+
+    async def _suggest_way_back(self, violated: frozenset[str]) -> None:
+        """The world violated `violated`: a recovery plan back to a state where every
+        specification holds, relaxing only those on the way; its maintenance steps are
+        suggested (once for each set of violated specifications)."""
+        if self._recovering == violated and self.runner.progress is not None:
+            return
+        specs = [s.predicate for s in self.model.all_specs if s.name in violated]
+        goal = functools.reduce(lambda a, b: Binary("&&", a, b), specs)
+        problem = PlanningProblem(
+            initial=self.runner.state,
+            goal=goal,
+            disabled=frozenset(self.runner.failed_names),
+            frozen=frozenset(d.name for d in self.model.decisions),
+            max_steps=self.defaults.max_steps,
+            budget=self.defaults.plan_budget,
+            mode=Mode.FAST,
+        )
+        subject = "specifications " + ", ".join(sorted(violated))
+        number = self._requested("recovery", "the world violated specifications", subject)
+        result = await self._background(
+            lambda token: self._violation_planner(violated).plan(problem, token)
+        )
+        steps = () if result.plan is None else result.plan.transitions
+        self._answered(
+            number,
+            "recovery",
+            "the world violated specifications",
+            subject,
+            result.status,
+            result.plan is not None,
+            result.stats.mode.value,
+            steps,
+            result.stats.seconds,
+            result.reason,
+        )
+        if self._violated != violated or result.plan is None:
+            return
+        plan = result.plan
+        # its controlled steps run (nothing else does while a specification is violated),
+        # its maintenance steps wait for an operator's confirmation
+        self.problem, self.plan_number, self._recovering = problem, number, violated
+        self.runner = start_plan(self.system, self.runner, plan)
+        self._wakeup()
+        names = tuple(s.transition for s in plan.steps if s.transition in self._maintenance)
+        previous = self.violation_suggestion
+        if not names or (previous is not None and previous.steps == names):
+            return
+        suggestion = ev.Suggested(
+            self._time_or_zero(),
+            steps=names,
+            texts=tuple(self.model.transition(n).doc or n for n in names),
+            unblocks=tuple(() for _ in names),
+            plan=plan.transitions,
+            violated=tuple(sorted(violated)),
+        )
+        self.violation_suggestion = suggestion
+        self.bus.publish(suggestion)
+
+    def _violation_planner(self, violated: frozenset[str]) -> Planner:
+        """The planner of the model without `violated`, built in the worker that needs it."""
+        with self._locks["transitions:recovery"]:
+            planner = self._violation_planners.get(violated)
+            if planner is None:
+                model = relaxed_model(self.model, violated)
+                planner = self._violation_planners[violated] = self._transition_factory(model)
+                planner.prepare()
+            return planner
 
     def _recovery_planner(self) -> Planner:
         if self._recovery_model is None:

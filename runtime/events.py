@@ -234,6 +234,9 @@ class Suggested(Event):
     texts: tuple[str, ...] = ()
     unblocks: tuple[tuple[str, ...], ...] = ()
     plan: tuple[str, ...] = ()
+    violated: tuple[str, ...] = ()
+    """For the way back to a state where every specification holds: the specifications the
+    world violated (and `operation` is empty)."""
     kind: ClassVar[str] = "suggested"
 
 

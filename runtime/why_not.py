@@ -229,7 +229,9 @@ def _way_to_violation(engine: Engine, start: State) -> tuple[list[str], str] | N
     """A shortest way by uncontrollable transitions (automatic, effects) from `start` into a
     state that violates a specification: (the transitions, the specification)."""
     system = engine.system
-    world = [t for t in system.transitions if t.kind is not TransitionKind.CONTROLLED]
+    world = [
+        t for t in system.transitions if t.kind in (TransitionKind.AUTOMATIC, TransitionKind.EFFECT)
+    ]
     key = tuple(start[n] for n in system.variables)
     seen = {key}
     queue: deque[tuple[State, list[str]]] = deque([(start, [])])

@@ -58,6 +58,12 @@ step "The product lifted off the belt: arrive times out, move goes to error and 
     --faults docs/examples/lift.yaml --virtual
 step "The assembly cell of the thesis (section 5.2): robot, tools, camera, AGV and operator" \
     $seqplan run examples/assembly_cell.yaml --virtual
+step "An operator holds the conveyor's operation, then releases it (a command script)" \
+    $seqplan run examples/conveyor.yaml --goal 'product == s2' --virtual \
+    --commands docs/examples/shift.yaml
+step "The gripper knocked off its stand: why not, a maintenance suggestion, confirmed, done" \
+    $seqplan run examples/assembly_cell.yaml --virtual \
+    --faults docs/examples/gripper_knocked_off.yaml --commands docs/examples/gripper_recovery.yaml
 step "The same conveyor built in Python equals the YAML one" \
     .venv/bin/python -c 'import runpy; from seqplan import load_model
 built = runpy.run_path("examples/conveyor.py")["build"]()

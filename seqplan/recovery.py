@@ -31,3 +31,18 @@ def recovery_model(model: Model) -> Model:
         ),
         transitions=tuple(controllable(t) for t in model.transitions),
     )
+
+
+def relaxed_model(model: Model, violated: frozenset[str]) -> Model:
+    """The recovery model without the specifications `violated` (SEMANTICS §10: the way
+    back from a state that violates them relaxes only those, on the way); guard
+    extraction's forbidden states are kept."""
+    kept = recovery_model(model)
+    return replace(
+        kept,
+        resources=tuple(
+            replace(r, specs=tuple(s for s in r.specs if s.name not in violated))
+            for r in kept.resources
+        ),
+        specs=tuple(s for s in kept.specs if s.name not in violated),
+    )

@@ -5,6 +5,8 @@ the goal and memory writes are applied, the measured ones awaited, and the cell 
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from scenarios import Scenario, model_from, run_scenario
 
 from seqplan.model import TransitionKind
@@ -141,3 +143,73 @@ def test_why_not_names_the_suggestion() -> None:
     assert answer.status == "error"
     (suggested,) = [r for r in answer.reasons if r.kind == "suggested"]
     assert "belt.clear_jam (clear the jam by hand)" in suggested.text
+
+
+DOOR = """
+model: door
+resources:
+  belt:
+    measured: {s2: bool = false, door_open: bool = false}
+    goal: {motor: bool = false}
+    controlled:
+      start: "!motor && !door_open / motor := true"
+      stop: "motor / motor := false"
+    effects:
+      arrive: {do: "motor && !s2 / s2 := true", timeout: 3s}
+    maintenance:
+      close_door: {do: "door_open && !motor / door_open := false", doc: "close the guard door"}
+    specs:
+      guarded: "!motor || !door_open"
+decisions:
+  product: "{s1, s2} = s1"
+operations:
+  move: {pre: "product == s1", goal: "belt.s2", effects: "product := s2"}
+intentions:
+  deliver: {goal: "product == s2", start: true}
+"""
+
+
+def test_a_specification_violated_by_the_world_and_the_way_back() -> None:
+    """The guard door opens with the belt running (the world violates `guarded`): the way
+    back relaxes only that specification, its controlled step `stop` runs at once; then
+    `move` is in error until the door is closed by hand, which the engine suggests and
+    the operator confirms."""
+    faults = "faults:\n  - {at: 100ms, set: {belt.door_open: true}}\n"
+    script = "commands:\n  - {at: 5s, confirm: belt.close_door, by: anna}\n"
+    run = run_scenario(model_from(DOOR), faults=faults, commands=script, until=30.0)
+    recovery = [e for e in run.events if isinstance(e, ev.PlanFound) and e.role == "recovery"]
+    assert [(e.at, e.steps) for e in recovery] == [(0.1, ("belt.stop",))]
+    stops = [
+        e.at
+        for e in run.events
+        if isinstance(e, ev.TransitionTaken) and e.transition == "belt.stop"
+    ]
+    assert stops == [0.1]
+    assert [t for t, _ in run.violations] == [0.1]  # the world's, and only until the stop
+    (suggestion,) = suggestions(run)
+    assert (suggestion.operation, suggestion.steps) == ("move", ("belt.close_door",))
+    assert run.intention_states("deliver")[-3:] == ["error", "executing", "done"]
+
+
+def test_the_assembly_cell_gets_its_gripper_back_from_an_operator_and_finishes() -> None:
+    """The done-when of the operator-features issue, on the assembly cell: the gripper is
+    knocked off its stand; the operator asks why `lift_frame` does not go on, is told the
+    maintenance that would bring it back, confirms it step by step, and the engine
+    assembles the engine. Without the confirmations the run ends stuck in error."""
+    faults = Path("docs/examples/gripper_knocked_off.yaml").read_text()
+    script = Path("docs/examples/gripper_recovery.yaml").read_text()
+    model = model_from("examples/assembly_cell.yaml")
+    run = run_scenario(model, faults=faults, commands=script, until=120.0)
+    explained = [e for e in run.events if isinstance(e, ev.Explained) and e.at == 2.5]
+    (question,) = explained
+    kinds = [r["kind"] for r in question.answer["reasons"]]
+    assert question.status == "error" and "suggested" in kinds
+    first = suggestions(run)[0]
+    assert first.operation == "lift_frame" and "robot.hang_up_gripper" in first.steps
+    confirmed = [e.target for e in run.events if isinstance(e, ev.CommandAnswered) and e.accepted]
+    assert confirmed == ["camera.recalibrate", "robot.hang_up_gripper", "operator.step_back"]
+    assert run.summary.end_reason == "every intention finished"
+    assert run.intention_states("assemble")[-1] == "done" and not run.violations
+
+    alone = run_scenario(model, faults=faults, until=120.0)
+    assert alone.summary.end_reason.startswith("what remains is stuck: assemble#1 error")

@@ -397,6 +397,8 @@ def describe(event: ev.Event) -> str | None:
             f"{name} ({text})" + (f", unblocking {', '.join(unblocked)}" if unblocked else "")
             for name, text, unblocked in zip(event.steps, event.texts, event.unblocks, strict=False)
         )
+        if event.violated:
+            return f"suggestion to satisfy {', '.join(event.violated)} again: {steps}"
         return f"suggestion for {event.operation}: {steps}"
     if isinstance(event, ev.MaintenanceDone):
         return f"maintenance {event.transition} done"
