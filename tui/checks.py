@@ -215,7 +215,7 @@ class Checks:
 
     def close(self) -> None:
         if self._nusmv is not None:
-            self._nusmv.process.stop()
+            self._nusmv.process.close()
 
 
 def _outcome(prop: Property, result: CheckResult, backend: str) -> Outcome:

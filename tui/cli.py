@@ -1,13 +1,22 @@
 """The `seqplan` command line: one click group, one subcommand per job.
 
 Exit codes are the same for every subcommand: 0 ok (a plan found, a property holds), 1 a
-negative answer (no plan, a property violated), 2 bad input. Mistakes in a model are printed
-as located messages on standard error, never as a traceback.
+negative answer (no plan, a property violated), 2 bad input, 128 + the signal's number when
+a signal ended it (130 Ctrl-C, 143 SIGTERM, 129 SIGHUP). Mistakes in a model are printed as
+located messages on standard error, never as a traceback.
+
+One exit path: a signal seqplan catches becomes an exception where the program was, so every
+`finally` (a planner's `close`, a temporary folder) runs and `seqplan.scratch` kills what is
+left at exit; a closed standard output ends the command quietly with the code of the work
+done (`seqplan show ... | head -1` exits 0), as git and ripgrep do.
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
+import os
+import signal
 import sys
 from collections.abc import Callable
 from functools import wraps
@@ -17,6 +26,7 @@ from typing import Any, TypeVar
 import click
 
 from seqplan import __name__ as _package
+from seqplan import scratch
 from seqplan.backends.guards import extract_guards, guarded
 from seqplan.backends.nusmv.executable import ExecutablePlanner
 from seqplan.backends.nusmv.planner import NusmvPlanner
@@ -44,31 +54,114 @@ PLANNERS = ("sat", "nusmv", "nuxmv")
 EXIT_OK = 0
 EXIT_NEGATIVE = 1
 EXIT_BAD_INPUT = 2
+EXIT_SIGNAL = 128
+"""Plus the signal's number: 130 after Ctrl-C, as a shell reports a process a signal ended."""
+
+CAUGHT_SIGNALS = (signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT)
+"""Besides SIGINT (Python's KeyboardInterrupt): the signals that end a process by default and
+that a careful tool cleans up after (git catches the same)."""
 
 F = TypeVar("F", bound=Callable[..., Any])
 
 
+class Stopped(BaseException):
+    """A signal ended the command. Not an `Exception`, so no `except Exception` swallows it;
+    raised where the program was, so every `finally` on the way out runs."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+class OutputClosed(BaseException):
+    """Standard output was closed (`| head`): past click, which would exit with 1."""
+
+
+class _Cli(click.Group):
+    """The command group, turning a closed standard output anywhere (a command's result, a
+    `--help`) into `OutputClosed` for `main`."""
+
+    def make_context(self, *args: Any, **kwargs: Any) -> click.Context:
+        try:
+            return super().make_context(*args, **kwargs)
+        except BrokenPipeError:
+            raise OutputClosed from None
+
+    def invoke(self, ctx: click.Context) -> Any:
+        try:
+            return super().invoke(ctx)
+        except BrokenPipeError:
+            raise OutputClosed from None
+
+
+class _Outcome:
+    code = EXIT_OK
+    """The exit code of the work done, declared before its result is printed: a closed
+    standard output then ends the command with it."""
+
+
+def outcome(code: int) -> int:
+    """Declare the command's exit code before printing its result; returns it."""
+    _Outcome.code = code
+    return code
+
+
 def reports_bad_input(command: F) -> F:
-    """Turn the errors a user can cause into messages and exit code 2."""
+    """Turn the errors a user can cause into messages and exit code 2, and Ctrl-C into
+    `Stopped` (click would print "Aborted!" and exit with 1)."""
 
     @wraps(command)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
+        outcome(EXIT_OK)
         try:
-            return command(*args, **kwargs)
+            try:
+                return command(*args, **kwargs)
+            finally:
+                _flush()  # a closed pipe shows here, not in Python's last flush at exit
         except ModelErrors as errors:
-            click.echo(errors.render(), err=True)
+            outcome(EXIT_BAD_INPUT)
+            _report(errors.render())
             count = len(errors)
-            click.echo(f"{count} error{'s' if count != 1 else ''}", err=True)
-            sys.exit(EXIT_BAD_INPUT)
+            _report(f"{count} error{'s' if count != 1 else ''}")
         except NusmvUserError as error:
-            click.echo(f"NuSMV rejected the model seqplan generated: {error.message}", err=True)
-            click.echo("This is a bug in seqplan's SMV generation; please report it.", err=True)
-            sys.exit(EXIT_BAD_INPUT)
+            outcome(EXIT_BAD_INPUT)
+            _report(f"NuSMV rejected the model seqplan generated: {error.message}")
+            _report("This is a bug in seqplan's SMV generation; please report it.")
         except BackendError as error:
-            click.echo(f"error: {error}", err=True)
-            sys.exit(EXIT_BAD_INPUT)
+            outcome(EXIT_BAD_INPUT)
+            _report(f"error: {error}")
+        except KeyboardInterrupt:  # click would turn it into "Aborted!" and exit code 1
+            raise Stopped(signal.SIGINT) from None
+        sys.exit(_Outcome.code)
 
     return wrapper  # type: ignore[return-value]
+
+
+def _flush() -> None:
+    if sys.stdout is not None:
+        sys.stdout.flush()
+
+
+def _report(text: str) -> None:
+    """A message on standard error; one that cannot be written is dropped (stderr closed)."""
+    try:
+        click.echo(text, err=True)
+    except BrokenPipeError:
+        _discard(sys.stderr)
+
+
+def _discard(stream: Any) -> None:
+    """Send a closed stream to /dev/null, so that what is still buffered for it goes nowhere
+    and Python's last flush at exit does not fail (and print an error) as well."""
+    try:
+        fd = stream.fileno()
+    except (AttributeError, OSError, ValueError):
+        return
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, fd)
+    finally:
+        os.close(devnull)
 
 
 def _load(path: str, *, guards: bool = True) -> Model:
@@ -93,7 +186,7 @@ MAX_STEPS = click.option(
 )
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.group(cls=_Cli, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(package_name=_package, prog_name="seqplan")
 def cli() -> None:
     """seqplan: model an automation cell, then plan, check and run it."""
@@ -166,11 +259,12 @@ def plan(
         result = planner.plan(problem)
     finally:
         planner.close()
+    code = outcome(EXIT_OK if result.status is PlanStatus.FOUND else EXIT_NEGATIVE)
     if as_json:
         click.echo(json.dumps(result_json(result), indent=2))
     else:
         render_plan(result, goal_text)
-    sys.exit(EXIT_OK if result.status is PlanStatus.FOUND else EXIT_NEGATIVE)
+    sys.exit(code)
 
 
 def _planner(model: Model, backend: str) -> Planner:
@@ -272,12 +366,13 @@ def check(
         outcomes = checks.run(chosen)
     finally:
         checks.close()
+    negative = any(o.verdict in ("violated", "unknown") for o in outcomes)
+    code = outcome(EXIT_NEGATIVE if negative else EXIT_OK)
     if as_json:
         click.echo(json.dumps([o.as_json() for o in outcomes], indent=2))
     else:
         render_checks(outcomes)
-    negative = any(o.verdict in ("violated", "unknown") for o in outcomes)
-    sys.exit(EXIT_NEGATIVE if negative else EXIT_OK)
+    sys.exit(code)
 
 
 @cli.command()
@@ -478,9 +573,43 @@ def _duration(text: str, option: str = "--until") -> float:
     return seconds
 
 
+def _raise_stopped(signum: int, _frame: object) -> None:
+    raise Stopped(signum)
+
+
 def main() -> None:
+    """The console script: every way out of a command ends here, with one exit code."""
+    for signum in CAUGHT_SIGNALS:
+        if signal.getsignal(signum) is not signal.SIG_IGN:  # `nohup seqplan ...` stays immune
+            signal.signal(signum, _raise_stopped)
+    scratch.sweep()  # what a seqplan killed with SIGKILL left behind
     try:
-        cli(prog_name="seqplan")
+        code: Any = cli.main(prog_name="seqplan", standalone_mode=False)
+    except SystemExit as done:
+        code = done.code
+    except click.exceptions.Abort:  # Ctrl-C inside click itself (parsing the command line)
+        code = _stopped(signal.SIGINT)
+    except click.ClickException as error:
+        with contextlib.suppress(BrokenPipeError):
+            error.show()
+        code = EXIT_BAD_INPUT
     except KeyboardInterrupt:  # Ctrl-C before a command could handle it (while importing)
-        click.echo("interrupted", err=True)
-        sys.exit(130)
+        code = _stopped(signal.SIGINT)
+    except Stopped as stopped:
+        code = _stopped(stopped.signum)
+    except OutputClosed:
+        _discard(sys.stdout)
+        code = _Outcome.code
+    if code is None:
+        code = EXIT_OK
+    elif not isinstance(code, int):
+        _report(str(code))
+        code = EXIT_NEGATIVE
+    sys.exit(code)
+
+
+def _stopped(signum: int) -> int:
+    _report(
+        "interrupted" if signum == signal.SIGINT else f"terminated ({signal.Signals(signum).name})"
+    )
+    return EXIT_SIGNAL + signum

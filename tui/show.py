@@ -25,9 +25,18 @@ _WIDE = 160
 """Width when the output is not a terminal, so tables in files and pipes do not wrap."""
 
 
+class _Console(Console):
+    """Rich's console, except that a closed standard output is left to the command line's
+    one exit path (`seqplan.tui.cli`) instead of Rich's `SystemExit(1)`: 1 means "no plan"."""
+
+    def on_broken_pipe(self) -> None:
+        self.quiet = True
+        raise BrokenPipeError
+
+
 def console() -> Console:
     width = None if os.isatty(1) or "COLUMNS" in os.environ else _WIDE
-    return Console(width=width, highlight=False, soft_wrap=False)
+    return _Console(width=width, highlight=False, soft_wrap=False)
 
 
 def state_space_text(size: int) -> str:

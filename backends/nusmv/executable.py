@@ -20,6 +20,7 @@ import xml.etree.ElementTree as ElementTree
 from dataclasses import dataclass
 from pathlib import Path
 
+from seqplan import scratch
 from seqplan.backends.nusmv.messages import explain_error
 from seqplan.backends.nusmv.planner import bmc_result, judged_plan
 from seqplan.backends.nusmv.process import NusmvUserError
@@ -107,7 +108,7 @@ class NusmvExecutable:
         """Load the model, `build` (`go` or `go_bmc`), run one check command, and read the
         verdict and the trace it left. `TimeoutError` when the budget ran out or `cancel`
         was cancelled."""
-        with tempfile.TemporaryDirectory(prefix="seqplan-smv-") as folder:
+        with tempfile.TemporaryDirectory(prefix="smv-", dir=scratch.folder()) as folder:
             model = Path(folder, "model.smv")
             model.write_text(smv_text)
             trace = Path(folder, "trace.xml")
@@ -140,7 +141,7 @@ class NusmvExecutable:
         token = cancel or CancelToken()
         if token.cancelled:
             raise TimeoutError(f"{self.name} was cancelled")
-        process = subprocess.Popen(
+        process = scratch.popen(
             command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=folder
         )
         forget = token.on_cancel(process.kill)  # at once if the token was cancelled meanwhile
@@ -148,15 +149,14 @@ class NusmvExecutable:
         try:
             out, err = process.communicate(timeout=budget)  # apart: NuSMV interleaves them
         except subprocess.TimeoutExpired as error:
-            process.kill()
-            process.communicate()
             raise TimeoutError(f"{self.name} ran out of time ({budget:.1f} s)") from error
-        finally:
+        finally:  # also on a signal (an exception here): the executable never outlives it
             forget()  # a late cancel must not reach the next process
+            scratch.release(process)
             self.busy.clear()
         if token.cancelled:
             raise TimeoutError(f"{self.name} was cancelled")
-        return out + err
+        return str(out) + str(err)
 
 
 def _raise_on_error(output: str, model: Path) -> None:

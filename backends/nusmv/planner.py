@@ -51,7 +51,7 @@ class NusmvPlanner:
 
     def close(self) -> None:
         if self._owns_process:
-            self.process.stop()
+            self.process.close()
 
     def plan(self, problem: PlanningProblem, cancel: CancelToken | None = None) -> PlanResult:
         started = time.monotonic()

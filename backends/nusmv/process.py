@@ -14,13 +14,13 @@ import os
 import socket
 import subprocess
 import sys
-import tempfile
 import threading
 import time
 from collections.abc import Callable
 from multiprocessing.connection import Connection
 from typing import Any
 
+from seqplan import scratch
 from seqplan.protocols import BackendError, Cancelled, CancelToken
 
 
@@ -45,7 +45,7 @@ class NusmvProcess:
         self._lock = threading.Lock()
         self._process: subprocess.Popen[bytes] | None = None
         self._conn: Connection | None = None
-        self._log = os.path.join(tempfile.gettempdir(), f"seqplan-nusmv-{os.getpid()}-{id(self)}")
+        self._log = str(scratch.folder() / f"nusmv-{id(self)}.log")
         self._loaded: str | None = None
         self._current: CancelToken | None = None
         """The token of the request being served (`cancel` cancels it)."""
@@ -144,7 +144,7 @@ class NusmvProcess:
         # main module again, and NuSMV must not share a process with anything else
         ours, theirs = socket.socketpair()
         command = [sys.executable, "-m", "seqplan.backends.nusmv.worker"]
-        process = subprocess.Popen(
+        process = scratch.popen(
             [*command, str(theirs.fileno()), self._log],
             pass_fds=(theirs.fileno(),),
             stdin=subprocess.DEVNULL,
@@ -174,17 +174,19 @@ class NusmvProcess:
         if self._conn is not None:
             self._conn.close()
         if self._process is not None:
-            if self._process.poll() is None:
-                self._process.kill()
-            self._process.wait(timeout=5)
+            scratch.release(self._process)
         self._process, self._conn, self._loaded = None, None, None
 
-    def __del__(self) -> None:
-        try:
-            self.stop()
+    def close(self) -> None:
+        """Stop the worker and remove its log (what is left at exit, `seqplan.scratch`
+        removes)."""
+        self.stop()
+        with contextlib.suppress(OSError):
             os.unlink(self._log)
-        except Exception:
-            pass
+
+    def __del__(self) -> None:
+        with contextlib.suppress(Exception):
+            self.close()
 
 
 def _tail(path: str, lines: int = 8) -> str:
