@@ -9,12 +9,19 @@ _DURATION = re.compile(r"\s*(\d+(?:\.\d+)?)\s*(ms|s|min)\s*\Z")
 _SCALE = {"ms": 0.001, "s": 1.0, "min": 60.0}
 
 
+LONGEST = 7 * 24 * 3600.0
+"""The longest duration a model or an option may give (a week): beyond it no timer of the
+runtime or the planner is meaningful, and `inf` or 10^20 s would overflow the clocks."""
+
+
 class DurationError(ValueError):
     """Not a duration; the message says what would be right."""
 
 
-def parse_duration(text: str, *, allow_none: bool = False) -> float | None:
-    """Seconds; None for `none` where that is allowed."""
+def parse_duration(
+    text: str, *, allow_none: bool = False, longest: float | None = None
+) -> float | None:
+    """Seconds; None for `none` where that is allowed; at most `longest` seconds if given."""
     if allow_none and text.strip() == "none":
         return None
     match = _DURATION.match(text)
@@ -27,6 +34,8 @@ def parse_duration(text: str, *, allow_none: bool = False) -> float | None:
     seconds = float(number) * _SCALE[unit]
     if seconds <= 0:
         raise DurationError(f"bad duration '{text}': it must be longer than zero")
+    if longest is not None and seconds > longest:
+        raise DurationError(f"bad duration '{text}': at most {format_duration(longest)}")
     return seconds
 
 

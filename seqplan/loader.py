@@ -56,9 +56,9 @@ from seqplan.draft import (
     Segment,
     Src,
 )
-from seqplan.durations import DurationError, parse_duration
+from seqplan.durations import LONGEST, DurationError, parse_duration
 from seqplan.errors import ErrorSink, Location, ModelError, ModelErrors
-from seqplan.model import Defaults, Model, PropertyKind, TransitionKind, VarKind
+from seqplan.model import MAX_STEPS, Defaults, Model, PropertyKind, TransitionKind, VarKind
 from seqplan.parser import ExprSyntaxError, parse_declaration
 
 TOP_KEYS = (
@@ -674,7 +674,14 @@ class _Reader:
                     values[str(key)] = seconds
             elif key in COUNT_DEFAULTS:
                 if isinstance(value, int) and not isinstance(value, bool) and value > 0:
-                    values[str(key)] = value
+                    if key == "max_steps" and value > MAX_STEPS:
+                        self.error(
+                            f"at most {MAX_STEPS} (the bound of --max-steps), found {value}",
+                            where,
+                            path,
+                        )
+                    else:
+                        values[str(key)] = value
                 else:
                     self.error(
                         f"expected a positive whole number, found {_kind(value)}", where, path
@@ -686,7 +693,7 @@ class _Reader:
             return None
         text = value if isinstance(value, str) else _plain(value)
         try:
-            return parse_duration(text, allow_none=allow_none)
+            return parse_duration(text, allow_none=allow_none, longest=LONGEST)
         except DurationError as error:
             self.error(str(error), where, path)
             return _BAD

@@ -220,6 +220,12 @@ OPERATION_STATES = ("idle", "executing", "error", "held")
 INTENTION_STATES = ("waiting", "executing", "done", "error", "cancelled")
 
 
+MAX_STEPS = 1000
+"""The largest bound a search may have (`--max-steps`, `--depth`, `defaults: max_steps`):
+ten times the longest plan of the examples' cells, and well past what a search within a
+budget of seconds unrolls; NuSMV's BMC and the SAT encodings both grow with it."""
+
+
 @dataclass(frozen=True)
 class Defaults:
     """The `defaults:` of a model; durations in seconds."""

@@ -7,6 +7,7 @@ people make most (`=` for `==`, `&` for `&&`, `and`/`or`/`not`).
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from functools import cache
 from importlib import resources
@@ -55,7 +56,16 @@ _HINTS = {
 }
 
 
+TEMPORAL_OPERATORS = frozenset(
+    {"A", "E", "G", "F", "X", "U", "R", "W", "AG", "AF", "AX", "EG", "EF", "EX", "AU", "EU"}
+)
+_TEMPORAL_HINT = (
+    " (a state predicate has no temporal operators: AG, F, U and the like belong in a"
+    " `verify` property)"
+)
+
 _TOKEN_HINTS = {
+    "SLASH": " (there is no division; '/' separates a transition's guard from its actions)",
     "COMPARE": " (comparisons do not chain: write a == b && b == c)",
     "ASSIGN": " (':=' assigns: a transition is GUARD / ACTIONS, so actions come after the '/';"
     " to compare, write '==')",
@@ -278,8 +288,30 @@ def _hint(text: str, offset: int) -> str:
     return ""
 
 
-def _syntax_error(text: str, error: lark.exceptions.UnexpectedInput) -> ExprSyntaxError:
+def _temporal_hint(text: str, offset: int, start: StartRule) -> str:
+    """A temporal operator where a state predicate was expected (`--goal 'F s2'`): the word
+    at the error or the one just before it."""
+    if start == "temporal":
+        return ""
+    words = re.findall(r"[A-Za-z_][A-Za-z0-9_.]*", text[:offset])
+    at = re.match(r"[A-Za-z_][A-Za-z0-9_.]*", text[offset:])
+    candidates = [*words[-1:], *([at.group()] if at else [])]
+    return _TEMPORAL_HINT if any(w in TEMPORAL_OPERATORS for w in candidates) else ""
+
+
+def _syntax_error(
+    text: str, error: lark.exceptions.UnexpectedInput, start: StartRule = "predicate"
+) -> ExprSyntaxError:
     offset = error.pos_in_stream if error.pos_in_stream is not None else len(text)
+    temporal = _temporal_hint(text, offset, start)
+    if temporal:
+        at = error.token if isinstance(error, lark.exceptions.UnexpectedToken) else None
+        if at is not None and at.type == "$END":
+            return ExprSyntaxError(f"the expression ends too early{temporal}", len(text), 1)
+        width = len(at) if at is not None else 1
+        return ExprSyntaxError(
+            f"unexpected '{text[offset : offset + width]}'{temporal}", offset, width
+        )
     if isinstance(error, lark.exceptions.UnexpectedToken):
         token = error.token
         if token.type == "$END":
@@ -295,6 +327,8 @@ def _syntax_error(text: str, error: lark.exceptions.UnexpectedInput) -> ExprSynt
             hint = " (actions assign with ':=')"
         else:
             hint = _TOKEN_HINTS.get(token.type) or _hint(text, offset)
+        if not expected:  # lark knows no token that may come here: name none
+            return ExprSyntaxError(f"{what}{hint}", offset, width)
         return ExprSyntaxError(f"{what}{hint}; expected {expected}", offset, width)
     if isinstance(error, lark.exceptions.UnexpectedCharacters):
         hint = _hint(text, offset)
@@ -309,7 +343,7 @@ def _parse(text: str, start: StartRule) -> object:
     try:
         tree = _parser().parse(text, start=start)
     except lark.exceptions.UnexpectedInput as error:
-        raise _syntax_error(text, error) from None
+        raise _syntax_error(text, error, start) from None
     _check_limits(tree)
     return _ToAst().transform(tree)
 

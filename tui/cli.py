@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import math
 import os
 import signal
 import sys
@@ -35,9 +36,9 @@ from seqplan.backends.sat import SatPlanner
 from seqplan.backends.smv.generate import check_model, plan_model
 from seqplan.describe import describe_model
 from seqplan.domains import Value
-from seqplan.durations import DurationError, parse_duration
-from seqplan.errors import ModelError, ModelErrors
-from seqplan.model import Model
+from seqplan.durations import LONGEST, DurationError, parse_duration
+from seqplan.errors import Location, ModelError, ModelErrors
+from seqplan.model import MAX_STEPS, Model
 from seqplan.planning import Mode, PlanningProblem, PlanStatus
 from seqplan.protocols import BackendError, Planner
 from seqplan.python_models import load_any_model as load_model
@@ -171,6 +172,71 @@ def _load(path: str, *, guards: bool = True) -> Model:
     return guarded(model) if guards else model
 
 
+class _Value(click.Option):
+    """An option that takes a value, and takes none of the command's option names for it:
+    `--goal --optimal` is a forgotten goal, not the goal "--optimal"."""
+
+    def process_value(self, ctx: click.Context, value: Any) -> Any:
+        names = {n for p in ctx.command.params for n in (*p.opts, *p.secondary_opts)}
+        given = value if isinstance(value, (list, tuple)) else (value,)
+        for text in given:
+            if isinstance(text, str) and text in names:
+                raise click.BadParameter(
+                    f"it needs a value, and {text} is an option (give the value right after"
+                    f" {self.opts[-1]})",
+                    ctx=ctx,
+                    param=self,
+                )
+        return super().process_value(ctx, value)
+
+
+class _Once(_Value):
+    """A one-value option given twice is an error, not the last one silently winning: a
+    repeated `--goal` or `--max-steps` in a long command line is a mistake to point out."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        self.single_default = kwargs.pop("default", None)
+        kwargs["multiple"] = True
+        super().__init__(*args, **kwargs)
+
+    def get_help_extra(self, ctx: click.Context) -> Any:
+        extra = super().get_help_extra(ctx)
+        if self.show_default and self.single_default is not None:
+            extra["default"] = str(self.single_default)
+        return extra
+
+    def process_value(self, ctx: click.Context, value: Any) -> Any:
+        values = super().process_value(ctx, value)
+        if len(values) > 1:
+            shown = ", ".join(str(v) for v in values)
+            raise click.BadParameter(
+                f"given {len(values)} times ({shown}): give it once", ctx=ctx, param=self
+            )
+        return values[0] if values else self.single_default
+
+
+def once(*names: str, **options: Any) -> Callable[[F], F]:
+    """`click.option` for an option that takes one value, once."""
+    return click.option(*names, cls=_Once, **options)
+
+
+class _Finite(click.FloatRange):
+    """`FloatRange` that also refuses `nan` (which every comparison lets through)."""
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:
+        number = super().convert(value, param, ctx)
+        if math.isnan(number):
+            self.fail(f"{value} is not a number", param, ctx)
+        return number
+
+
+SECONDS = _Finite(min=0, max=LONGEST, min_open=True)
+"""Every time budget on the command line: more than 0, at most a week (no `inf`, no `nan`),
+as a model's durations."""
+STEPS = click.IntRange(min=0, max=MAX_STEPS)
+"""Every search bound on the command line, as a model's `defaults: max_steps`."""
+
+
 UNGUARDED = click.option(
     "--unguarded",
     is_flag=True,
@@ -179,11 +245,14 @@ UNGUARDED = click.option(
 
 
 START_VALUES = click.option(
-    "--from", "assignments", multiple=True, metavar="NAME=VALUE", help="Start value (repeatable)."
+    "--from",
+    "assignments",
+    cls=_Value,
+    multiple=True,
+    metavar="NAME=VALUE",
+    help="Start value (repeatable).",
 )
-MAX_STEPS = click.option(
-    "--max-steps", type=click.IntRange(min=0), help="Bound (default: the model's)."
-)
+MAX_STEPS_OPTION = once("--max-steps", type=STEPS, help="Bound (default: the model's).")
 
 
 @click.group(cls=_Cli, context_settings={"help_option_names": ["-h", "--help"]})
@@ -209,12 +278,18 @@ def show(model: str, as_json: bool) -> None:
 def _start_state(model: Model, assignments: tuple[str, ...]) -> dict[str, Value]:
     state = model.initial_state()
     errors = []
+    given: dict[str, str] = {}
     for text in assignments:
         try:
             name, value = parse_assignment(model, text)
         except ModelErrors as error:
             errors.extend(error.errors)
             continue
+        if name in given:  # not the last one silently winning
+            where = Location("--from", None, None, text, 1, max(1, len(text)))
+            errors.append(ModelError(f"{name} is given twice (first as {given[name]!r})", where))
+            continue
+        given[name] = text
         state[name] = value
     if errors:
         raise ModelErrors(errors)
@@ -223,12 +298,12 @@ def _start_state(model: Model, assignments: tuple[str, ...]) -> dict[str, Value]
 
 @cli.command()
 @click.argument("model", type=click.Path(dir_okay=False))
-@click.option("--goal", "goal_text", required=True, help="The goal, a predicate in full names.")
+@once("--goal", "goal_text", required=True, help="The goal, a predicate in full names.")
 @START_VALUES
-@MAX_STEPS
+@MAX_STEPS_OPTION
 @click.option("--optimal", is_flag=True, help="The fewest transitions, proven.")
-@click.option("--budget", type=click.FloatRange(min=0, min_open=True), help="Seconds to search.")
-@click.option(
+@once("--budget", type=SECONDS, help="Seconds to search.")
+@once(
     "--backend",
     type=click.Choice(PLANNERS),
     default="sat",
@@ -305,8 +380,10 @@ def _problem(
 
 @cli.command()
 @click.argument("model", type=click.Path(dir_okay=False))
-@click.option("--property", "names", multiple=True, help="Check only this property (repeatable).")
 @click.option(
+    "--property", "names", cls=_Value, multiple=True, help="Check only this property (repeatable)."
+)
+@once(
     "--backend",
     type=click.Choice(BACKENDS),
     default="auto",
@@ -314,7 +391,7 @@ def _problem(
     help="auto: SAT for invariants, NuSMV for CTL and LTL; sat: invariants only;"
     " nusmv: pynusmv; nuxmv: a nuXmv or NuSMV executable on PATH.",
 )
-@click.option(
+@once(
     "--engine",
     type=click.Choice(("bdd", "bmc")),
     default="bdd",
@@ -323,12 +400,10 @@ def _problem(
 )
 @click.option("--operations", is_flag=True, help="Check that every operation can be completed.")
 @click.option("--deadlock", is_flag=True, help="Look for reachable states where nothing happens.")
-@click.option(
-    "--depth", type=click.IntRange(min=0), help="Deepest path to search (default: max_steps)."
-)
-@click.option(
+@once("--depth", type=STEPS, help="Deepest path to search (default: max_steps).")
+@once(
     "--budget",
-    type=click.FloatRange(min=0, min_open=True),
+    type=SECONDS,
     default=10.0,
     show_default=True,
     help="Seconds per property.",
@@ -377,11 +452,11 @@ def check(
 
 @cli.command()
 @click.argument("model", type=click.Path(dir_okay=False))
-@click.option("--goal", "goal_text", help="Write the planning problem for this goal.")
+@once("--goal", "goal_text", help="Write the planning problem for this goal.")
 @START_VALUES
-@MAX_STEPS
+@MAX_STEPS_OPTION
 @click.option("--from-any", is_flag=True, help="Checking model: start from any state.")
-@click.option("-o", "--output", type=click.Path(dir_okay=False), help="Write to this file.")
+@once("-o", "--output", type=click.Path(dir_okay=False), help="Write to this file.")
 @UNGUARDED
 @reports_bad_input
 def smv(
@@ -415,8 +490,13 @@ def smv(
         ).text
     if output is None:
         click.echo(text, nl=False)
-    else:
+        return
+    try:
         Path(output).write_text(text)
+    except OSError as error:  # a missing folder, no permission, a full disk
+        raise ModelErrors.single(
+            f"cannot write the SMV text: {error.strerror or error}", Location(output)
+        ) from None
 
 
 @cli.command()

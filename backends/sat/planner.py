@@ -41,6 +41,8 @@ WINDOW = 16
 """How many horizons are searched side by side."""
 FIRST_BUDGET = 25
 """Conflicts given to the shortest open horizon in the first pass (doubled every pass)."""
+MAX_EFFORT = float(2**31 - 1)
+"""Where the doubling stops: a conflict budget the solver takes (a C long) at any bound."""
 
 
 class SatPlanner:
@@ -120,6 +122,8 @@ class SatPlanner:
         token: CancelToken,
     ) -> PlanResult:
         for k in range(1, problem.max_steps + 1):
+            if time.monotonic() >= deadline:  # easy refutations never reach the timer
+                return self._unknown(problem, k, started, token)
             assumptions = self._assumptions(unrolling, problem, k)
             answer = unrolling.solve_until(assumptions, deadline, lambda: token.cancelled)
             if answer is None:
@@ -148,8 +152,8 @@ class SatPlanner:
             for n in horizons:
                 if n < lowest:
                     continue
-                if token.cancelled:  # an interrupt between two calls may be lost
-                    return self._unknown(problem, n, started, token)
+                if token.cancelled or time.monotonic() >= deadline:  # an interrupt between
+                    return self._unknown(problem, n, started, token)  # two calls may be lost
                 share = max(1, int(effort * GAMMA ** (n - lowest)))
                 answer = unrolling.solve(self._assumptions(unrolling, problem, n), share)
                 if answer is True:
@@ -158,7 +162,7 @@ class SatPlanner:
                     lowest = n + 1  # monotone: rounds may be empty, so all shorter fail too
                 elif token.cancelled or time.monotonic() >= deadline:
                     return self._unknown(problem, n, started, token)
-            effort *= 2
+            effort = min(effort * 2, MAX_EFFORT)
         return self._no_plan(problem, problem.max_steps, started)
 
     def _found_rounds(
