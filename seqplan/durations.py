@@ -35,7 +35,7 @@ def parse_duration(
     if seconds <= 0:
         raise DurationError(f"bad duration '{text}': it must be longer than zero")
     if longest is not None and seconds > longest:
-        raise DurationError(f"bad duration '{text}': at most {format_duration(longest)}")
+        raise DurationError(f"bad duration '{text}': at most {longest / 60:g}min")
     return seconds
 
 

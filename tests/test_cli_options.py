@@ -81,6 +81,16 @@ def test_the_models_max_steps_has_the_same_bound() -> None:
     assert load_model_text(text.replace(str(MAX_STEPS + 1), str(MAX_STEPS)), "m.yaml")
 
 
+def test_a_models_duration_is_at_most_a_week_like_the_budget() -> None:
+    text = "model: m\ndefaults:\n  plan_budget: 10081min\n"
+    with pytest.raises(ModelErrors) as raised:
+        load_model_text(text, "m.yaml")
+    (error,) = raised.value.errors
+    assert error.location is not None and error.location.line == 3
+    assert "bad duration '10081min': at most 10080min" in str(error)
+    assert load_model_text(text.replace("10081", "10080"), "m.yaml").defaults.plan_budget == 604800
+
+
 @pytest.mark.parametrize("mode", [Mode.FAST, Mode.OPTIMAL])
 @pytest.mark.parametrize("model", ["examples/conveyor_robot.yaml", "examples/assembly_cell.yaml"])
 def test_a_search_stops_within_its_budget_at_the_largest_bound(model: str, mode: Mode) -> None:

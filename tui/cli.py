@@ -28,6 +28,7 @@ import click
 
 from seqplan import __name__ as _package
 from seqplan import scratch
+from seqplan.backends.diagnostics import model_warnings
 from seqplan.backends.guards import extract_guards, guarded
 from seqplan.backends.nusmv.executable import ExecutablePlanner
 from seqplan.backends.nusmv.planner import NusmvPlanner
@@ -268,11 +269,15 @@ def cli() -> None:
 def show(model: str, as_json: bool) -> None:
     """Show a model: resources, variables, transitions, specifications, operations."""
     loaded = load_model(Path(model))
-    extract_guards(loaded)  # its diagnostics: a model that cannot be controlled is bad input
+    # its diagnostics: a model that cannot be controlled is bad input
+    supervisor = extract_guards(loaded)
     if as_json:
         click.echo(json.dumps(describe_model(loaded), indent=2))
     else:
         render_model(loaded)
+    _flush()  # the model first, then what is wrong with it
+    for warning in model_warnings(loaded, supervisor.guarded()):
+        _report(warning.render())
 
 
 def _start_state(model: Model, assignments: tuple[str, ...]) -> dict[str, Value]:
@@ -347,7 +352,7 @@ def _planner(model: Model, backend: str) -> Planner:
         return NusmvPlanner(model)
     if backend == "nuxmv":
         return ExecutablePlanner(model)
-    return SatPlanner(model)
+    return SatPlanner(model, explain=True)
 
 
 def _problem(

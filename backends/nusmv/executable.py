@@ -20,7 +20,7 @@ import xml.etree.ElementTree as ElementTree
 from dataclasses import dataclass
 from pathlib import Path
 
-from seqplan import scratch
+from seqplan import no_plan, scratch
 from seqplan.backends.nusmv.messages import explain_error
 from seqplan.backends.nusmv.planner import bmc_result, judged_plan
 from seqplan.backends.nusmv.process import NusmvUserError
@@ -295,7 +295,8 @@ class ExecutablePlanner:
             return bmc_result(
                 PlanStatus.FOUND, problem, len(plan.steps), started, self.name, plan=plan
             )
-        reason = f"no plan of at most {problem.max_steps} steps"
+        refuted = f"no plan of at most {problem.max_steps} steps"
+        reason = no_plan.beyond_the_bound(self.system, problem, refuted, started + problem.budget)
         return bmc_result(
             PlanStatus.NO_PLAN, problem, problem.max_steps, started, self.name, reason
         )

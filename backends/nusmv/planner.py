@@ -13,6 +13,7 @@ from __future__ import annotations
 import time
 from collections.abc import Sequence
 
+from seqplan import no_plan
 from seqplan.backends.nusmv.messages import explain_error
 from seqplan.backends.nusmv.process import NusmvProcess, NusmvUserError
 from seqplan.backends.nusmv.traces import RawStep, to_lasso
@@ -86,7 +87,10 @@ class NusmvPlanner:
             horizon = max(proven[0], 0)
             return bmc_result(PlanStatus.UNKNOWN, problem, horizon, started, self.name, reason)
         if steps is None:
-            reason = f"no plan of at most {problem.max_steps} steps"
+            refuted = f"no plan of at most {problem.max_steps} steps"
+            reason = no_plan.beyond_the_bound(
+                self.system, problem, refuted, started + problem.budget
+            )
             return bmc_result(PlanStatus.NO_PLAN, problem, length, started, self.name, reason)
         plan = judged_plan(self.system, problem, smv, steps, "NuSMV")
         return bmc_result(PlanStatus.FOUND, problem, length, started, self.name, plan=plan)

@@ -16,10 +16,9 @@ from __future__ import annotations
 
 import time
 
+from seqplan import no_plan
 from seqplan.backends.sat.encoding import Unrolling
 from seqplan.backends.sat.linearize import drop_unneeded, linearize
-from seqplan.domains import Value
-from seqplan.expr import Binary, Const, Expr, Not, Var
 from seqplan.model import Model
 from seqplan.planning import (
     Mode,
@@ -33,7 +32,7 @@ from seqplan.planning import (
     replay,
 )
 from seqplan.protocols import CancelToken
-from seqplan.system import CompiledTransition, System
+from seqplan.system import System
 
 GAMMA = 0.9
 """Rintanen's algorithm B: horizon n + 1 gets GAMMA times the effort of horizon n."""
@@ -51,8 +50,12 @@ class SatPlanner:
 
     name = "sat"
 
-    def __init__(self, model: Model, *, solver: str = "glucose4") -> None:
+    def __init__(self, model: Model, *, solver: str = "glucose4", explain: bool = False) -> None:
+        """`explain`: after a bounded refutation, spend what is left of the budget (half a
+        second at most) telling whether a longer plan exists (`seqplan plan` does; a
+        replanning runner would rather have the time)."""
         self.model = model
+        self.explain = explain
         self.system = System(model)
         self._solver = solver
         self._unrollings: dict[tuple[Mode, bool], Unrolling] = {}
@@ -85,7 +88,7 @@ class SatPlanner:
         if token.cancelled:
             return self._unknown(problem, 0, started, token)
         deadline = started + problem.budget
-        impossible = self._precheck(problem)
+        impossible = no_plan.impossible(self.system, problem)
         if impossible:
             return self._result(PlanStatus.NO_PLAN, problem, 0, started, True, reason=impossible)
         empty = replay(self.system, problem, [])
@@ -135,7 +138,7 @@ class SatPlanner:
                     (name,) = unrolling.decode_step(true, i)
                     steps.append(PlanStep(name, unrolling.decode_state(true, i + 1)))
                 return self._found(problem, steps, k, started, proven=True)
-        return self._no_plan(problem, problem.max_steps, started)
+        return self._no_plan(problem, problem.max_steps, started, deadline)
 
     def _parallel(
         self,
@@ -163,7 +166,7 @@ class SatPlanner:
                 elif token.cancelled or time.monotonic() >= deadline:
                     return self._unknown(problem, n, started, token)
             effort = min(effort * 2, MAX_EFFORT)
-        return self._no_plan(problem, problem.max_steps, started)
+        return self._no_plan(problem, problem.max_steps, started, deadline)
 
     def _found_rounds(
         self, unrolling: Unrolling, problem: PlanningProblem, n: int, started: float
@@ -214,11 +217,15 @@ class SatPlanner:
     ) -> PlanResult:
         return PlanResult(status, self._stats(problem, horizon, started, proven), None, reason)
 
-    def _no_plan(self, problem: PlanningProblem, horizon: int, started: float) -> PlanResult:
+    def _no_plan(
+        self, problem: PlanningProblem, horizon: int, started: float, deadline: float
+    ) -> PlanResult:
         unit = "transitions" if problem.mode is Mode.OPTIMAL else "rounds"
-        return self._result(
-            PlanStatus.NO_PLAN, problem, horizon, started, True, f"no plan within {horizon} {unit}"
-        )
+        refuted = f"no plan within {horizon} {unit}"
+        why = refuted
+        if self.explain:
+            why = no_plan.beyond_the_bound(self.system, problem, refuted, deadline)
+        return self._result(PlanStatus.NO_PLAN, problem, horizon, started, True, why)
 
     def _unknown(
         self, problem: PlanningProblem, horizon: int, started: float, token: CancelToken
@@ -230,54 +237,6 @@ class SatPlanner:
         )
         return self._result(PlanStatus.UNKNOWN, problem, horizon, started, False, why)
 
-    # the cheap pre-check -----------------------------------------------------------------
 
-    def _precheck(self, problem: PlanningProblem) -> str:
-        """Why no plan can exist, found without search; empty when there may be one."""
-        if not self.system.specs_hold(problem.initial):
-            names = ", ".join(s.name for s in self.system.violated_specs(problem.initial))
-            return f"the start state violates {names}"
-        for name in sorted(problem.completions):
-            if name not in self.system.by_name or name in problem.disabled:
-                return f"{name} must fire but is switched off"
-        for choice in problem.completion_choices:
-            if all(n not in self.system.by_name or n in problem.disabled for n in choice):
-                return f"one of {', '.join(sorted(choice))} must fire but all are switched off"
-        for variable, value, text in goal_literals(problem.goal):
-            if problem.initial.get(variable) == value:
-                continue
-            if variable in problem.frozen:
-                return f"the goal needs {text}, but {variable} may not change"
-            if not any(
-                self._can_write(t, variable, value)
-                for t in self.system.transitions
-                if t.name not in problem.disabled
-            ):
-                return f"no transition can make {text}"
-        return ""
-
-    @staticmethod
-    def _can_write(t: CompiledTransition, variable: str, value: Value) -> bool:
-        """Some action of t may set the variable to the value."""
-        for action in t.transition.actions:
-            if action.target != variable:
-                continue
-            if isinstance(action.value, Const) and action.value.value != value:
-                continue
-            return True
-        return False
-
-
-def goal_literals(goal: Expr) -> list[tuple[str, Value, str]]:
-    """The conjuncts of a goal that fix one variable to one value: (variable, value, text)."""
-    if isinstance(goal, Binary) and goal.op == "&&":
-        return goal_literals(goal.left) + goal_literals(goal.right)
-    if isinstance(goal, Var):
-        return [(goal.name, True, goal.name)]
-    if isinstance(goal, Not) and isinstance(goal.operand, Var):
-        return [(goal.operand.name, False, f"!{goal.operand.name}")]
-    if isinstance(goal, Binary) and goal.op == "==":
-        for var, const in ((goal.left, goal.right), (goal.right, goal.left)):
-            if isinstance(var, Var) and isinstance(const, Const):
-                return [(var.name, const.value, f"{var.name} == {const.value}")]
-    return []
+goal_literals = no_plan.goal_literals
+"""Kept here for the operation planner, which reads goals the same way."""
