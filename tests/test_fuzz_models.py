@@ -18,6 +18,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from seqplan import ModelErrors, load_model_text
+from seqplan.backends.diagnostics import model_warnings
 from seqplan.backends.guards import extract_guards
 
 ROOT = Path(__file__).parent.parent
@@ -123,7 +124,8 @@ def problem(text: str) -> str | None:
     try:
         model = load_model_text(text, "fuzz.yaml")
         if len(model.variables) <= GUARDS_UP_TO:
-            extract_guards(model)
+            supervisor = extract_guards(model)
+            model_warnings(model, supervisor.guarded())  # what `seqplan show` prints next
     except ModelErrors as errors:
         unlocated = [
             e.render()
