@@ -274,12 +274,13 @@ conn.recv()
 """
 
 
-def test_the_worker_dies_with_a_caller_that_is_killed() -> None:
+def test_the_worker_dies_with_a_caller_that_is_killed(tmp_path: Path) -> None:
     """Even in one long NuSMV computation, which reads no request and sends no report."""
     caller = subprocess.Popen(
         [sys.executable, "-c", CALLER, str(ROOT / "benchmarks")],
         stdout=subprocess.PIPE,
         text=True,
+        env={**os.environ, "TMPDIR": str(tmp_path)},  # SIGKILL leaves its folder behind
     )
     assert caller.stdout is not None
     worker = int(caller.stdout.readline())
