@@ -1,13 +1,23 @@
 """The `seqplan` command line: one click group, one subcommand per job.
 
 Exit codes are the same for every subcommand: 0 ok (a plan found, a property holds), 1 a
-negative answer (no plan, a property violated), 2 bad input. Mistakes in a model are printed
-as located messages on standard error, never as a traceback.
+negative answer (no plan, a property violated), 2 bad input, 128 + the signal's number when
+a signal ended it (130 Ctrl-C, 143 SIGTERM, 129 SIGHUP). Mistakes in a model are printed as
+located messages on standard error, never as a traceback.
+
+One exit path: a signal seqplan catches becomes an exception where the program was, so every
+`finally` (a planner's `close`, a temporary folder) runs and `seqplan.scratch` kills what is
+left at exit; a closed standard output ends the command quietly with the code of the work
+done (`seqplan show ... | head -1` exits 0), as git and ripgrep do.
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
+import math
+import os
+import signal
 import sys
 from collections.abc import Callable
 from functools import wraps
@@ -17,6 +27,8 @@ from typing import Any, TypeVar
 import click
 
 from seqplan import __name__ as _package
+from seqplan import scratch
+from seqplan.backends.diagnostics import model_warnings
 from seqplan.backends.guards import extract_guards, guarded
 from seqplan.backends.nusmv.executable import ExecutablePlanner
 from seqplan.backends.nusmv.planner import NusmvPlanner
@@ -25,9 +37,9 @@ from seqplan.backends.sat import SatPlanner
 from seqplan.backends.smv.generate import check_model, plan_model
 from seqplan.describe import describe_model
 from seqplan.domains import Value
-from seqplan.durations import DurationError, parse_duration
-from seqplan.errors import ModelError, ModelErrors
-from seqplan.model import Model
+from seqplan.durations import LONGEST, DurationError, parse_duration
+from seqplan.errors import Location, ModelError, ModelErrors
+from seqplan.model import MAX_STEPS, Model
 from seqplan.planning import Mode, PlanningProblem, PlanStatus
 from seqplan.protocols import BackendError, Planner
 from seqplan.python_models import load_any_model as load_model
@@ -44,31 +56,114 @@ PLANNERS = ("sat", "nusmv", "nuxmv")
 EXIT_OK = 0
 EXIT_NEGATIVE = 1
 EXIT_BAD_INPUT = 2
+EXIT_SIGNAL = 128
+"""Plus the signal's number: 130 after Ctrl-C, as a shell reports a process a signal ended."""
+
+CAUGHT_SIGNALS = (signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT)
+"""Besides SIGINT (Python's KeyboardInterrupt): the signals that end a process by default and
+that a careful tool cleans up after (git catches the same)."""
 
 F = TypeVar("F", bound=Callable[..., Any])
 
 
+class Stopped(BaseException):
+    """A signal ended the command. Not an `Exception`, so no `except Exception` swallows it;
+    raised where the program was, so every `finally` on the way out runs."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+class OutputClosed(BaseException):
+    """Standard output was closed (`| head`): past click, which would exit with 1."""
+
+
+class _Cli(click.Group):
+    """The command group, turning a closed standard output anywhere (a command's result, a
+    `--help`) into `OutputClosed` for `main`."""
+
+    def make_context(self, *args: Any, **kwargs: Any) -> click.Context:
+        try:
+            return super().make_context(*args, **kwargs)
+        except BrokenPipeError:
+            raise OutputClosed from None
+
+    def invoke(self, ctx: click.Context) -> Any:
+        try:
+            return super().invoke(ctx)
+        except BrokenPipeError:
+            raise OutputClosed from None
+
+
+class _Outcome:
+    code = EXIT_OK
+    """The exit code of the work done, declared before its result is printed: a closed
+    standard output then ends the command with it."""
+
+
+def outcome(code: int) -> int:
+    """Declare the command's exit code before printing its result; returns it."""
+    _Outcome.code = code
+    return code
+
+
 def reports_bad_input(command: F) -> F:
-    """Turn the errors a user can cause into messages and exit code 2."""
+    """Turn the errors a user can cause into messages and exit code 2, and Ctrl-C into
+    `Stopped` (click would print "Aborted!" and exit with 1)."""
 
     @wraps(command)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
+        outcome(EXIT_OK)
         try:
-            return command(*args, **kwargs)
+            try:
+                return command(*args, **kwargs)
+            finally:
+                _flush()  # a closed pipe shows here, not in Python's last flush at exit
         except ModelErrors as errors:
-            click.echo(errors.render(), err=True)
+            outcome(EXIT_BAD_INPUT)
+            _report(errors.render())
             count = len(errors)
-            click.echo(f"{count} error{'s' if count != 1 else ''}", err=True)
-            sys.exit(EXIT_BAD_INPUT)
+            _report(f"{count} error{'s' if count != 1 else ''}")
         except NusmvUserError as error:
-            click.echo(f"NuSMV rejected the model seqplan generated: {error.message}", err=True)
-            click.echo("This is a bug in seqplan's SMV generation; please report it.", err=True)
-            sys.exit(EXIT_BAD_INPUT)
+            outcome(EXIT_BAD_INPUT)
+            _report(f"NuSMV rejected the model seqplan generated: {error.message}")
+            _report("This is a bug in seqplan's SMV generation; please report it.")
         except BackendError as error:
-            click.echo(f"error: {error}", err=True)
-            sys.exit(EXIT_BAD_INPUT)
+            outcome(EXIT_BAD_INPUT)
+            _report(f"error: {error}")
+        except KeyboardInterrupt:  # click would turn it into "Aborted!" and exit code 1
+            raise Stopped(signal.SIGINT) from None
+        sys.exit(_Outcome.code)
 
     return wrapper  # type: ignore[return-value]
+
+
+def _flush() -> None:
+    if sys.stdout is not None:
+        sys.stdout.flush()
+
+
+def _report(text: str) -> None:
+    """A message on standard error; one that cannot be written is dropped (stderr closed)."""
+    try:
+        click.echo(text, err=True)
+    except BrokenPipeError:
+        _discard(sys.stderr)
+
+
+def _discard(stream: Any) -> None:
+    """Send a closed stream to /dev/null, so that what is still buffered for it goes nowhere
+    and Python's last flush at exit does not fail (and print an error) as well."""
+    try:
+        fd = stream.fileno()
+    except (AttributeError, OSError, ValueError):
+        return
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, fd)
+    finally:
+        os.close(devnull)
 
 
 def _load(path: str, *, guards: bool = True) -> Model:
@@ -76,6 +171,71 @@ def _load(path: str, *, guards: bool = True) -> Model:
     extraction's diagnostics (a forbidden initial state, ...) are bad input too."""
     model = load_model(Path(path))
     return guarded(model) if guards else model
+
+
+class _Value(click.Option):
+    """An option that takes a value, and takes none of the command's option names for it:
+    `--goal --optimal` is a forgotten goal, not the goal "--optimal"."""
+
+    def process_value(self, ctx: click.Context, value: Any) -> Any:
+        names = {n for p in ctx.command.params for n in (*p.opts, *p.secondary_opts)}
+        given = value if isinstance(value, (list, tuple)) else (value,)
+        for text in given:
+            if isinstance(text, str) and text in names:
+                raise click.BadParameter(
+                    f"it needs a value, and {text} is an option (give the value right after"
+                    f" {self.opts[-1]})",
+                    ctx=ctx,
+                    param=self,
+                )
+        return super().process_value(ctx, value)
+
+
+class _Once(_Value):
+    """A one-value option given twice is an error, not the last one silently winning: a
+    repeated `--goal` or `--max-steps` in a long command line is a mistake to point out."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        self.single_default = kwargs.pop("default", None)
+        kwargs["multiple"] = True
+        super().__init__(*args, **kwargs)
+
+    def get_help_extra(self, ctx: click.Context) -> Any:
+        extra = super().get_help_extra(ctx)
+        if self.show_default and self.single_default is not None:
+            extra["default"] = str(self.single_default)
+        return extra
+
+    def process_value(self, ctx: click.Context, value: Any) -> Any:
+        values = super().process_value(ctx, value)
+        if len(values) > 1:
+            shown = ", ".join(str(v) for v in values)
+            raise click.BadParameter(
+                f"given {len(values)} times ({shown}): give it once", ctx=ctx, param=self
+            )
+        return values[0] if values else self.single_default
+
+
+def once(*names: str, **options: Any) -> Callable[[F], F]:
+    """`click.option` for an option that takes one value, once."""
+    return click.option(*names, cls=_Once, **options)
+
+
+class _Finite(click.FloatRange):
+    """`FloatRange` that also refuses `nan` (which every comparison lets through)."""
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:
+        number = super().convert(value, param, ctx)
+        if math.isnan(number):
+            self.fail(f"{value} is not a number", param, ctx)
+        return number
+
+
+SECONDS = _Finite(min=0, max=LONGEST, min_open=True)
+"""Every time budget on the command line: more than 0, at most a week (no `inf`, no `nan`),
+as a model's durations."""
+STEPS = click.IntRange(min=0, max=MAX_STEPS)
+"""Every search bound on the command line, as a model's `defaults: max_steps`."""
 
 
 UNGUARDED = click.option(
@@ -86,14 +246,17 @@ UNGUARDED = click.option(
 
 
 START_VALUES = click.option(
-    "--from", "assignments", multiple=True, metavar="NAME=VALUE", help="Start value (repeatable)."
+    "--from",
+    "assignments",
+    cls=_Value,
+    multiple=True,
+    metavar="NAME=VALUE",
+    help="Start value (repeatable).",
 )
-MAX_STEPS = click.option(
-    "--max-steps", type=click.IntRange(min=0), help="Bound (default: the model's)."
-)
+MAX_STEPS_OPTION = once("--max-steps", type=STEPS, help="Bound (default: the model's).")
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.group(cls=_Cli, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(package_name=_package, prog_name="seqplan")
 def cli() -> None:
     """seqplan: model an automation cell, then plan, check and run it."""
@@ -106,22 +269,32 @@ def cli() -> None:
 def show(model: str, as_json: bool) -> None:
     """Show a model: resources, variables, transitions, specifications, operations."""
     loaded = load_model(Path(model))
-    extract_guards(loaded)  # its diagnostics: a model that cannot be controlled is bad input
+    # its diagnostics: a model that cannot be controlled is bad input
+    supervisor = extract_guards(loaded)
     if as_json:
         click.echo(json.dumps(describe_model(loaded), indent=2))
     else:
         render_model(loaded)
+    _flush()  # the model first, then what is wrong with it
+    for warning in model_warnings(loaded, supervisor.guarded()):
+        _report(warning.render())
 
 
 def _start_state(model: Model, assignments: tuple[str, ...]) -> dict[str, Value]:
     state = model.initial_state()
     errors = []
+    given: dict[str, str] = {}
     for text in assignments:
         try:
             name, value = parse_assignment(model, text)
         except ModelErrors as error:
             errors.extend(error.errors)
             continue
+        if name in given:  # not the last one silently winning
+            where = Location("--from", None, None, text, 1, max(1, len(text)))
+            errors.append(ModelError(f"{name} is given twice (first as {given[name]!r})", where))
+            continue
+        given[name] = text
         state[name] = value
     if errors:
         raise ModelErrors(errors)
@@ -130,12 +303,12 @@ def _start_state(model: Model, assignments: tuple[str, ...]) -> dict[str, Value]
 
 @cli.command()
 @click.argument("model", type=click.Path(dir_okay=False))
-@click.option("--goal", "goal_text", required=True, help="The goal, a predicate in full names.")
+@once("--goal", "goal_text", required=True, help="The goal, a predicate in full names.")
 @START_VALUES
-@MAX_STEPS
+@MAX_STEPS_OPTION
 @click.option("--optimal", is_flag=True, help="The fewest transitions, proven.")
-@click.option("--budget", type=click.FloatRange(min=0, min_open=True), help="Seconds to search.")
-@click.option(
+@once("--budget", type=SECONDS, help="Seconds to search.")
+@once(
     "--backend",
     type=click.Choice(PLANNERS),
     default="sat",
@@ -166,11 +339,12 @@ def plan(
         result = planner.plan(problem)
     finally:
         planner.close()
+    code = outcome(EXIT_OK if result.status is PlanStatus.FOUND else EXIT_NEGATIVE)
     if as_json:
         click.echo(json.dumps(result_json(result), indent=2))
     else:
         render_plan(result, goal_text)
-    sys.exit(EXIT_OK if result.status is PlanStatus.FOUND else EXIT_NEGATIVE)
+    sys.exit(code)
 
 
 def _planner(model: Model, backend: str) -> Planner:
@@ -178,7 +352,7 @@ def _planner(model: Model, backend: str) -> Planner:
         return NusmvPlanner(model)
     if backend == "nuxmv":
         return ExecutablePlanner(model)
-    return SatPlanner(model)
+    return SatPlanner(model, explain=True)
 
 
 def _problem(
@@ -211,8 +385,10 @@ def _problem(
 
 @cli.command()
 @click.argument("model", type=click.Path(dir_okay=False))
-@click.option("--property", "names", multiple=True, help="Check only this property (repeatable).")
 @click.option(
+    "--property", "names", cls=_Value, multiple=True, help="Check only this property (repeatable)."
+)
+@once(
     "--backend",
     type=click.Choice(BACKENDS),
     default="auto",
@@ -220,7 +396,7 @@ def _problem(
     help="auto: SAT for invariants, NuSMV for CTL and LTL; sat: invariants only;"
     " nusmv: pynusmv; nuxmv: a nuXmv or NuSMV executable on PATH.",
 )
-@click.option(
+@once(
     "--engine",
     type=click.Choice(("bdd", "bmc")),
     default="bdd",
@@ -229,12 +405,10 @@ def _problem(
 )
 @click.option("--operations", is_flag=True, help="Check that every operation can be completed.")
 @click.option("--deadlock", is_flag=True, help="Look for reachable states where nothing happens.")
-@click.option(
-    "--depth", type=click.IntRange(min=0), help="Deepest path to search (default: max_steps)."
-)
-@click.option(
+@once("--depth", type=STEPS, help="Deepest path to search (default: max_steps).")
+@once(
     "--budget",
-    type=click.FloatRange(min=0, min_open=True),
+    type=SECONDS,
     default=10.0,
     show_default=True,
     help="Seconds per property.",
@@ -272,21 +446,22 @@ def check(
         outcomes = checks.run(chosen)
     finally:
         checks.close()
+    negative = any(o.verdict in ("violated", "unknown") for o in outcomes)
+    code = outcome(EXIT_NEGATIVE if negative else EXIT_OK)
     if as_json:
         click.echo(json.dumps([o.as_json() for o in outcomes], indent=2))
     else:
         render_checks(outcomes)
-    negative = any(o.verdict in ("violated", "unknown") for o in outcomes)
-    sys.exit(EXIT_NEGATIVE if negative else EXIT_OK)
+    sys.exit(code)
 
 
 @cli.command()
 @click.argument("model", type=click.Path(dir_okay=False))
-@click.option("--goal", "goal_text", help="Write the planning problem for this goal.")
+@once("--goal", "goal_text", help="Write the planning problem for this goal.")
 @START_VALUES
-@MAX_STEPS
+@MAX_STEPS_OPTION
 @click.option("--from-any", is_flag=True, help="Checking model: start from any state.")
-@click.option("-o", "--output", type=click.Path(dir_okay=False), help="Write to this file.")
+@once("-o", "--output", type=click.Path(dir_okay=False), help="Write to this file.")
 @UNGUARDED
 @reports_bad_input
 def smv(
@@ -320,8 +495,13 @@ def smv(
         ).text
     if output is None:
         click.echo(text, nl=False)
-    else:
+        return
+    try:
         Path(output).write_text(text)
+    except OSError as error:  # a missing folder, no permission, a full disk
+        raise ModelErrors.single(
+            f"cannot write the SMV text: {error.strerror or error}", Location(output)
+        ) from None
 
 
 @cli.command()
@@ -485,9 +665,43 @@ def _duration(text: str, option: str = "--until") -> float:
     return seconds
 
 
+def _raise_stopped(signum: int, _frame: object) -> None:
+    raise Stopped(signum)
+
+
 def main() -> None:
+    """The console script: every way out of a command ends here, with one exit code."""
+    for signum in CAUGHT_SIGNALS:
+        if signal.getsignal(signum) is not signal.SIG_IGN:  # `nohup seqplan ...` stays immune
+            signal.signal(signum, _raise_stopped)
+    scratch.sweep()  # what a seqplan killed with SIGKILL left behind
     try:
-        cli(prog_name="seqplan")
+        code: Any = cli.main(prog_name="seqplan", standalone_mode=False)
+    except SystemExit as done:
+        code = done.code
+    except click.exceptions.Abort:  # Ctrl-C inside click itself (parsing the command line)
+        code = _stopped(signal.SIGINT)
+    except click.ClickException as error:
+        with contextlib.suppress(BrokenPipeError):
+            error.show()
+        code = EXIT_BAD_INPUT
     except KeyboardInterrupt:  # Ctrl-C before a command could handle it (while importing)
-        click.echo("interrupted", err=True)
-        sys.exit(130)
+        code = _stopped(signal.SIGINT)
+    except Stopped as stopped:
+        code = _stopped(stopped.signum)
+    except OutputClosed:
+        _discard(sys.stdout)
+        code = _Outcome.code
+    if code is None:
+        code = EXIT_OK
+    elif not isinstance(code, int):
+        _report(str(code))
+        code = EXIT_NEGATIVE
+    sys.exit(code)
+
+
+def _stopped(signum: int) -> int:
+    _report(
+        "interrupted" if signum == signal.SIGINT else f"terminated ({signal.Signals(signum).name})"
+    )
+    return EXIT_SIGNAL + signum
