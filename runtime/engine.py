@@ -729,7 +729,8 @@ class Engine:
         return Answer(True, (f"{name} acknowledged {self._who(command)}: {shown}",))
 
     def _instruct(self, resource: str, values: Mapping[str, Value]) -> None:
-        """Goal values for a person, published as a work instruction."""
+        """Goal values for a person, published as a work instruction: with the person's
+        work the plan expects before their next instruction, and where it leaves them."""
         found = next(r for r in self.model.resources if r.name == resource)
         doc = ""
         for t in found.transitions:
@@ -743,14 +744,18 @@ class Engine:
         what = ", ".join(f"{n.split('.', 1)[-1]} = {format_value(v)}" for n, v in values.items())
         progress = self.runner.progress
         expected: list[str] = []
+        last: Mapping[str, Value] | None = None
         if progress is not None:
-            for index in progress.pending():
+            for index in progress.pending():  # up to the person's next instruction
                 step = progress.plan.steps[index].transition
                 compiled = self.system.by_name.get(step)
-                if compiled is None or compiled.kind is not TransitionKind.EFFECT:
+                if compiled is None or compiled.transition.resource != resource:
                     continue
-                if compiled.transition.resource == resource:
+                if compiled.kind is TransitionKind.CONTROLLED:
+                    break
+                if compiled.kind is TransitionKind.EFFECT:
                     expected.append(step)
+                    last = progress.plan.steps[index].state
         self._publish(
             ev.WorkInstruction,
             resource=resource,
@@ -759,6 +764,13 @@ class Engine:
             values=values,
             expected=tuple(expected),
             texts=tuple(self.model.transition(n).doc for n in expected),
+            where={
+                v.name: last[v.name]
+                for v in found.variables
+                if last is not None
+                and v.kind is VarKind.MEASURED
+                and last[v.name] != self.runner.state[v.name]
+            },
         )
 
     def _maintenance_seen(self, updates: dict[str, Value]) -> dict[str, Value]:

@@ -220,6 +220,9 @@ class WorkInstruction(Event):
     values: Mapping[str, Value] = field(default_factory=dict)
     expected: tuple[str, ...] = ()
     texts: tuple[str, ...] = ()
+    where: Mapping[str, Value] = field(default_factory=dict)
+    """Where the plan has the person when that work is done: the resource's measured
+    variables that it changes (`operator.at: left`)."""
     kind: ClassVar[str] = "work_instruction"
 
 

@@ -51,6 +51,7 @@ def test_goal_values_for_a_person_are_work_instructions_with_the_work_expected()
     )
     assert first.values == {"person.task": "fit"}
     assert first.expected == ("person.fit",) and first.texts == ("acknowledged on the watch",)
+    assert first.where == {"person.fitted": True}
     assert run.intention_states("finish")[-1] == "done"  # the plant's person did it (seen)
 
 
@@ -95,4 +96,6 @@ def test_the_assembly_cell_instructs_its_operator() -> None:
         ("operator.go_left", "operator.take_frame", "operator.let_go"),
     )
     assert ("task = place_bolts", ("operator.place_bolts",)) in shown
+    lift = instructions(run.events)[0]
+    assert lift.where["operator.at"] == "left"  # where the plan has the person lift
     assert run.summary.end_reason == "every intention finished"

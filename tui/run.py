@@ -389,8 +389,11 @@ def describe(event: ev.Event) -> str | None:
             f"{name} ({text})" if text else name
             for name, text in zip(event.expected, event.texts, strict=False)
         )
-        return f"instruction for {event.resource}: {event.instruction}" + (
-            f" (expected: {then})" if then else ""
+        where = ", ".join(f"{n} = {_value(v)}" for n, v in event.where.items())
+        return (
+            f"instruction for {event.resource}: {event.instruction}"
+            + (f" (expected: {then})" if then else "")
+            + (f" (after it: {where})" if where else "")
         )
     if isinstance(event, ev.Suggested):
         steps = "; then ".join(
