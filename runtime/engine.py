@@ -173,6 +173,9 @@ class Engine:
         """The maintenance suggested to leave a state that violates specifications."""
         self._recovering: frozenset[str] | None = None
         """The violated specifications the plan being followed leads back from."""
+        self._recovering_op: str | None = None
+        """The operation in error whose recovery plan is being followed (while nothing else
+        runs: its controlled steps are taken, its maintenance steps wait for confirmation)."""
         self._violation_planners: dict[frozenset[str], Planner] = {}
         self.awaiting: dict[str, dict[str, Value]] = {}
         """Confirmed maintenance step → the measured values it will bring (awaited)."""
@@ -999,11 +1002,27 @@ class Engine:
             return False
         if self.held or self.paused is not None:
             return False
+        if self._waiting_for_confirmation():
+            return True  # nobody may come: the stuck rule ends a headless run
         progress = self.runner.progress
         return progress is None or progress.finished
 
+    def _waiting_for_confirmation(self) -> list[str]:
+        """The maintenance steps a followed recovery plan waits for, when nothing else of it
+        may happen now."""
+        progress = self.runner.progress
+        if self._recovering_op is None or progress is None or progress.finished:
+            return []
+        ready = [progress.plan.steps[i].transition for i in progress.ready_steps()]
+        if not ready or any(name not in self._maintenance for name in ready):
+            return []
+        return ready
+
     def _stuck_reasons(self) -> list[str]:
         found = []
+        waiting = self._waiting_for_confirmation()
+        if waiting:
+            found.append(f"waiting for an operator to confirm {', '.join(waiting)}")
         for run in self.intentions:
             if run.finished:
                 continue
@@ -1326,6 +1345,8 @@ class Engine:
             return
         self.operation_states[op] = state
         self.operation_reasons[op] = reason
+        if before == "error" and self._recovering_op == op:
+            self._recovering_op = None
         self._publish(ev.OperationChanged, operation=op, before=before, after=state, reason=reason)
         if state == "error":
             self.explain(op)
@@ -1557,7 +1578,8 @@ class Engine:
             return
         active = self._active_operations()
         if not active and not self._quiet:
-            self._drop_plan()
+            if self._recovering_op is None:  # a recovery plan being followed stays
+                self._drop_plan()
             return
         subject = ", ".join(active) if active else "quiet"
         problem = self.transition_problem(active, quiet=self._quiet)
@@ -1624,6 +1646,7 @@ class Engine:
             return
         self.problem = problem
         self.plan_number = number
+        self._recovering_op = None
         self.runner = start_plan(self.system, self.runner, plan)
         self._wakeup()
 
@@ -1749,9 +1772,27 @@ class Engine:
 
     async def _suggest(self, op: str, problem: PlanningProblem) -> None:
         """A recovery plan for `op` with maintenance steps: published as a suggestion when it
-        is new (the same suggestion is not repeated at every recheck)."""
+        is new (the same suggestion is not repeated at every recheck), and followed when
+        nothing else runs: its controlled steps are taken, its maintenance steps wait for an
+        operator's confirmation."""
+        if self._recovering_op == op and self.runner.progress is not None:
+            return  # being followed
         planner = self._recovery_planner()
+        subject = f"{op} (maintenance allowed)"
+        number = self._requested("recovery", f"{op} in error", subject)
         result = await self._background(lambda token: planner.plan(problem, token))
+        self._answered(
+            number,
+            "recovery",
+            f"{op} in error",
+            subject,
+            result.status,
+            result.plan is not None,
+            result.stats.mode.value,
+            () if result.plan is None else result.plan.transitions,
+            result.stats.seconds,
+            result.reason,
+        )
         if self.operation_states.get(op) != "error":
             return
         if result.status is not PlanStatus.FOUND or result.plan is None:
@@ -1760,6 +1801,10 @@ class Engine:
         steps = [i for i, s in enumerate(plan.steps) if s.transition in self._maintenance]
         if not steps:
             return
+        if not self._active_operations() and self.runner.progress is None and not self._violated:
+            self.problem, self.plan_number, self._recovering_op = problem, number, op
+            self.runner = start_plan(self.system, self.runner, plan)
+            self._wakeup()
         depends = plan.depends_on or tuple(frozenset(range(i)) for i in range(len(plan.steps)))
         unblocks = tuple(
             tuple(

@@ -59,8 +59,14 @@ def test_the_recovery_model_plans_maintenance_like_controlled_steps() -> None:
     assert {t.name for t in planned.all_transitions} == {t.name for t in model.all_transitions}
 
 
-def test_without_a_confirmation_the_suggestion_stands_and_nothing_is_done() -> None:
+def test_without_a_confirmation_the_suggestion_stands_and_no_maintenance_is_done() -> None:
+    """The recovery plan's controlled step (`stop`) runs; its maintenance step never does:
+    the run ends stuck, waiting for an operator to confirm it."""
     run = run_scenario(model_from(JAM), faults=JAMMED, until=20.0)
+    assert run.summary.end_reason.startswith(
+        "what remains is stuck: waiting for an operator to confirm belt.clear_jam"
+    )
+    assert run.final["belt.motor"] is False
     (suggestion,) = suggestions(run)  # made once, not at every recheck
     assert suggestion.operation == "move"
     assert "belt.clear_jam" in suggestion.steps
@@ -73,44 +79,47 @@ def test_without_a_confirmation_the_suggestion_stands_and_nothing_is_done() -> N
     assert not run.violations
 
 
-def test_a_confirmed_maintenance_step_brings_the_operation_back_and_the_cell_finishes() -> None:
-    """The operator stops the belt (the controller would not: `move` is in error), clears
-    the jam and confirms; the estimated count is applied at once, the measured `jammed`
+def test_a_recovery_plan_is_followed_and_waits_at_its_maintenance_step() -> None:
+    """With nothing else to run, the engine follows `move`'s recovery plan: it stops the
+    belt itself (a controlled step), then waits for the jam to be cleared by hand; the
+    operator confirms; the estimated count is applied at once, the measured `jammed`
     awaited (the discrete plant plays the person: it clears after its delay)."""
     script = """
 commands:
   - {when: "belt.jammed && !belt.motor", confirm: belt.clear_jam, by: anna, why: cleared it}
 """
-    answers: list[str] = []
-
-    def stop_by_hand(engine: Engine) -> None:
-        answers.append(str(engine.command(Command(Action.CONFIRM, "belt.kick", by="anna"))))
-
-    run = run_scenario(
-        model_from(JAM),
-        faults=JAMMED,
-        commands=script,
-        actions=[(8.0, stop_by_hand)],
-        until=60.0,
-    )
-    assert answers == ["belt.kick confirmed by anna; belt.motor := false"]
-    confirmed = [
-        e for e in run.events if isinstance(e, ev.CommandAnswered) and e.target == "belt.clear_jam"
-    ]
-    (answer,) = confirmed
-    assert answer.accepted and answer.by == "anna" and answer.at == 8.0
+    run = run_scenario(model_from(JAM), faults=JAMMED, commands=script, until=60.0)
+    recovery = [e for e in run.events if isinstance(e, ev.PlanFound) and e.role == "recovery"]
+    assert [(e.at, e.steps[:2]) for e in recovery] == [(2.0, ("belt.stop", "belt.clear_jam"))]
+    taken = [(e.at, e.transition) for e in run.events if isinstance(e, ev.TransitionTaken)]
+    assert (2.0, "belt.stop") in taken and "belt.clear_jam" not in [t for _, t in taken]
+    (answer,) = [e for e in run.events if isinstance(e, ev.CommandAnswered)]
+    assert answer.accepted and answer.by == "anna" and answer.at == 2.0
     assert answer.changed == (
         "belt.clear_jam confirmed by anna: cleared it",
         "belt.cleared := 1",
         "waiting for belt.jammed = false",
     )
     done = [e for e in run.events if isinstance(e, ev.MaintenanceDone)]
-    assert [(e.transition, e.at) for e in done] == [("belt.kick", 8.0), ("belt.clear_jam", 8.5)]
+    assert [(e.transition, e.at) for e in done] == [("belt.clear_jam", 2.5)]
     unexpected = [e for e in run.events if isinstance(e, ev.Unexpected) and e.variable]
     assert [e.variable for e in unexpected] == ["belt.jammed"]  # the jam, not its clearing
     assert run.intention_states("deliver")[-2:] == ["executing", "done"]
     assert run.final["product"] == "s2" and run.final["belt.cleared"] == 1
     assert not run.violations
+
+
+def test_a_maintenance_step_done_by_hand_without_the_plan_is_confirmed_too() -> None:
+    """`kick` is in no plan: confirmed, its writes are applied all the same."""
+    answers: list[str] = []
+
+    def kick(engine: Engine) -> None:
+        answers.append(str(engine.command(Command(Action.CONFIRM, "belt.kick", by="anna"))))
+
+    run = run_scenario(model_from(JAM), faults=JAMMED, actions=[(1.0, kick)], until=3.0)
+    assert answers == ["belt.kick confirmed by anna; belt.motor := false"]
+    done = [e for e in run.events if isinstance(e, ev.MaintenanceDone)]
+    assert [(e.transition, e.at) for e in done] == [("belt.kick", 1.0)]
 
 
 def test_a_confirmation_is_refused_where_the_step_cannot_be_done() -> None:
@@ -178,7 +187,10 @@ def test_a_specification_violated_by_the_world_and_the_way_back() -> None:
     script = "commands:\n  - {at: 5s, confirm: belt.close_door, by: anna}\n"
     run = run_scenario(model_from(DOOR), faults=faults, commands=script, until=30.0)
     recovery = [e for e in run.events if isinstance(e, ev.PlanFound) and e.role == "recovery"]
-    assert [(e.at, e.steps) for e in recovery] == [(0.1, ("belt.stop",))]
+    assert [(e.at, e.steps) for e in recovery] == [
+        (0.1, ("belt.stop",)),  # the way back to every specification holding
+        (2.1, ("belt.close_door", "belt.start", "belt.arrive", "op.move")),  # move's
+    ]
     stops = [
         e.at
         for e in run.events
@@ -212,4 +224,6 @@ def test_the_assembly_cell_gets_its_gripper_back_from_an_operator_and_finishes()
     assert run.intention_states("assemble")[-1] == "done" and not run.violations
 
     alone = run_scenario(model, faults=faults, until=120.0)
-    assert alone.summary.end_reason.startswith("what remains is stuck: assemble#1 error")
+    assert alone.summary.end_reason.startswith(
+        "what remains is stuck: waiting for an operator to confirm camera.recalibrate"
+    )
