@@ -44,6 +44,7 @@ from seqplan.runtime.discrete_plant import DiscretePlant
 from seqplan.runtime.drivers import ControllerLink
 from seqplan.runtime.engine import Engine
 from seqplan.runtime.faults import load_faults_text
+from seqplan.runtime.journal import Journal
 
 ROOT = Path(__file__).resolve().parent.parent
 RESULTS = Path(__file__).resolve().parent / "results" / "engine_bench.json"
@@ -145,10 +146,14 @@ class TimingDriver:
         return None
 
 
-def reaction_latency(changes: int) -> dict[str, float]:
+def reaction_latency(changes: int, journal: Journal | None = None) -> dict[str, float]:
+    """Median and p99 over `changes` reported changes (with `journal`: journaled)."""
     model = reflex_model()
     driver = TimingDriver(model)
     engine = engine_for(model, [driver], inline=False)
+    if journal is not None:
+        engine.journal = journal
+        engine.bus.listen(journal.record)
     latencies: list[float] = []
 
     async def main() -> None:

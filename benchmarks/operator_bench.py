@@ -33,7 +33,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
-from engine_bench import TimingDriver, engine_for, reflex_model
+from engine_bench import engine_for, reaction_latency, reflex_model
 from reporting import environment, ms
 
 from seqplan import load_model
@@ -69,35 +69,6 @@ def cost_per_event(samples: int, folder: Path) -> dict[str, float]:
         commits.append(done - before_commit)
     journal.close()
     return {"record": statistics.median(records), "commit": statistics.median(commits)}
-
-
-def reaction(changes: int, journal: Journal | None) -> dict[str, float]:
-    model = reflex_model()
-    driver = TimingDriver(model)
-    engine = engine_for(model, [driver], inline=False)
-    if journal is not None:
-        engine.journal = journal
-        engine.bus.listen(journal.record)
-    latencies: list[float] = []
-
-    async def main() -> None:
-        task = asyncio.create_task(engine.run(until=3600.0))
-        await asyncio.sleep(0.2)
-        assert driver.link is not None
-        for k in range(changes):
-            driver.sent_at = None
-            driver.answer.clear()
-            started = time.perf_counter()
-            driver.link.report({f"r{k % 50}.seen": (k // 50) % 2 == 0})
-            await driver.answer.wait()
-            assert driver.sent_at is not None
-            latencies.append(driver.sent_at - started)
-        engine.request_stop("benchmark done")
-        await task
-
-    asyncio.run(main())
-    latencies.sort()
-    return {"median": statistics.median(latencies), "p99": latencies[int(0.99 * (changes - 1))]}
 
 
 def resume(events: int, folder: Path) -> dict[str, float]:
@@ -175,8 +146,9 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory() as name:
         folder = Path(name)
         report["cost"] = cost_per_event(5000, folder)
-        report["reaction without"] = reaction(args.changes, None)
-        report["reaction with"] = reaction(args.changes, Journal(folder / "reaction.sqlite"))
+        report["reaction without"] = reaction_latency(args.changes)
+        journal = Journal(folder / "reaction.sqlite")
+        report["reaction with"] = reaction_latency(args.changes, journal)
         report["resume"] = resume(args.events, folder)
     report["why not"] = why_not_latency()
     RESULTS.parent.mkdir(exist_ok=True)

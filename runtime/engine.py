@@ -1657,20 +1657,25 @@ class Engine:
         number = self._requested(role, reason, subject)
         result = await self._cancellable(lambda token: planner.plan(problem, token))
         if result is not None:
-            steps = () if result.plan is None else result.plan.transitions
-            self._answered(
-                number,
-                role,
-                reason,
-                subject,
-                result.status,
-                result.plan is not None,
-                result.stats.mode.value,
-                steps,
-                result.stats.seconds,
-                result.reason,
-            )
+            self._answered_transitions(number, role, reason, subject, result)
         return result
+
+    def _answered_transitions(
+        self, number: int, role: str, reason: str, subject: str, result: PlanResult
+    ) -> None:
+        steps = () if result.plan is None else result.plan.transitions
+        self._answered(
+            number,
+            role,
+            reason,
+            subject,
+            result.status,
+            result.plan is not None,
+            result.stats.mode.value,
+            steps,
+            result.stats.seconds,
+            result.reason,
+        )
 
     def _requested(self, role: str, reason: str, subject: str) -> int:
         number = next(self._plan_numbers)
@@ -1781,18 +1786,7 @@ class Engine:
         subject = f"{op} (maintenance allowed)"
         number = self._requested("recovery", f"{op} in error", subject)
         result = await self._background(lambda token: planner.plan(problem, token))
-        self._answered(
-            number,
-            "recovery",
-            f"{op} in error",
-            subject,
-            result.status,
-            result.plan is not None,
-            result.stats.mode.value,
-            () if result.plan is None else result.plan.transitions,
-            result.stats.seconds,
-            result.reason,
-        )
+        self._answered_transitions(number, "recovery", f"{op} in error", subject, result)
         if self.operation_states.get(op) != "error":
             return
         if result.status is not PlanStatus.FOUND or result.plan is None:
@@ -1851,18 +1845,8 @@ class Engine:
         result = await self._background(
             lambda token: self._violation_planner(violated).plan(problem, token)
         )
-        steps = () if result.plan is None else result.plan.transitions
-        self._answered(
-            number,
-            "recovery",
-            "the world violated specifications",
-            subject,
-            result.status,
-            result.plan is not None,
-            result.stats.mode.value,
-            steps,
-            result.stats.seconds,
-            result.reason,
+        self._answered_transitions(
+            number, "recovery", "the world violated specifications", subject, result
         )
         if self._violated != violated or result.plan is None:
             return
