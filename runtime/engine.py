@@ -201,6 +201,9 @@ class Engine:
         self._quiet = False
         self._violated: frozenset[str] = frozenset()
         self._livelocked = False
+        self._livelock_left: RunnerState | None = None
+        """The runner as a livelocked tick left it: until a driver reports something or
+        anything else changes it, ticking again would only go round the same circle."""
         self._reasons: list[str] = []
         self._ops_wanted = False
         self._transitions_wanted = False
@@ -1058,6 +1061,8 @@ class Engine:
         now = self.now()
         self._heartbeats(now)
         self._check_availability(now)
+        if self._livelocked and not self._updates and self._livelock_left is self.runner:
+            return  # nothing new since the livelock: it would only go round again
         updates, self._updates = self._updates, {}
         if self.awaiting:
             updates = self._maintenance_seen(updates)
@@ -1167,6 +1172,7 @@ class Engine:
             self._error(str(result.livelock), ", ".join(result.livelock.transitions))
             self._drop_plan()
         self._livelocked = result.livelock is not None
+        self._livelock_left = self.runner if self._livelocked else None
 
     def _check_plan_finished(self) -> None:
         progress = self.runner.progress

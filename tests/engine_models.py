@@ -66,6 +66,15 @@ class EngineCase:
     faults: tuple[str, ...]
     """Fault lines of the script, like `{at: 1s, drop: m.t3, for: 3s}`."""
     seed: int
+    commands: tuple[str, ...] = ()
+    """Operator command lines, like `{at: 1s, hold: work}`."""
+
+    @property
+    def command_script(self) -> str:
+        """The command script's text, for `run_scenario(commands=...)` ("" for none)."""
+        if not self.commands:
+            return ""
+        return "commands:\n" + "".join(f"  - {line}\n" for line in self.commands)
 
     @property
     def script(self) -> str:
@@ -88,6 +97,7 @@ class EngineCase:
         return (
             f"{dump_model(self.model)}\n# intention {self.intention} (goal {self.goal}, "
             f"operation {self.operation}); seed {self.seed}; faults:\n{self.script}"
+            f"# commands:\n{self.command_script}"
         )
 
 
@@ -150,7 +160,39 @@ def _has_extracted_guards(model: Model) -> bool:
 
 
 @st.composite
-def engine_cases(draw: st.DrawFn, *, with_failures: bool = False) -> EngineCase:
+def operator_commands(draw: st.DrawFn, model: Model, operation: str) -> tuple[str, ...]:
+    """Sometimes an operator's commands at random times: holds and releases of the
+    operation, a pause and a resume, a clear of an effect, a correction of a decision
+    variable (what a person may do at any moment; none may break a specification)."""
+    if not draw(st.booleans()):
+        return ()
+    effects = sorted(t.name for t in model.all_transitions if t.kind is TransitionKind.EFFECT)
+    decisions = [d for d in model.decisions if d.name != "done"]
+    kinds = ["hold", "release", "pause", "resume"]
+    kinds += ["clear"] if effects else []
+    kinds += ["correct"] if decisions else []
+    found = []
+    for _ in range(draw(st.integers(1, 4))):
+        at = _millis(draw(st.sampled_from([0.1, 0.5, 1.0, 3.0, 8.0])))
+        kind = draw(st.sampled_from(kinds))
+        if kind in ("hold", "release"):
+            found.append(f"{{at: {at}, {kind}: {operation}}}")
+        elif kind in ("pause", "resume"):
+            found.append(f"{{at: {at}, {kind}: cell}}")
+        elif kind == "clear":
+            found.append(f"{{at: {at}, clear: {draw(st.sampled_from(effects))}}}")
+        else:
+            variable = draw(st.sampled_from(decisions))
+            value = draw(st.sampled_from(variable.domain.values()))
+            shown = "true" if value is True else "false" if value is False else value
+            found.append(f"{{at: {at}, correct: {{{variable.name}: {shown}}}}}")
+    return tuple(found)
+
+
+@st.composite
+def engine_cases(
+    draw: st.DrawFn, *, with_failures: bool = False, with_commands: bool = False
+) -> EngineCase:
     """A planner model with an intention for its goal. Models whose guard extraction fails
     (a forbidden initial state) are drawn again, a few times, then rejected. Only half the
     planner's models have a resource specification, and in fewer still does guard extraction
@@ -181,7 +223,8 @@ def engine_cases(draw: st.DrawFn, *, with_failures: bool = False) -> EngineCase:
     chosen = draw(delays(list(effects)))
     faults = draw(failures(effects)) if with_failures else ()
     seed = draw(st.integers(0, 2**16))
-    return EngineCase(model, intention, intents, operation, goal, chosen, faults, seed)
+    commands = draw(operator_commands(model, operation)) if with_commands else ()
+    return EngineCase(model, intention, intents, operation, goal, chosen, faults, seed, commands)
 
 
 def _with_intention(

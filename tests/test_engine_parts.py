@@ -216,3 +216,37 @@ def test_plans_that_keep_failing_at_once_stop_being_asked_for_at_that_instant() 
     assert storms and storms[0].startswith(f"{STORM} plans in a row failed at 0 s")
     assert found.count(0.0) == STORM + 1  # the operation plan, then STORM transition plans
     assert len(storms) > 5 and summary.end_reason == "reached 60 s"
+
+
+FLIP = """
+model: flip
+resources:
+  n:
+    measured: {b: bool = false, c: bool = false}
+    goal: {a: bool = true}
+    automatic:
+      on: "!n.a && n.b / n.a := true"
+      off: "n.a && n.b / n.a := false"
+    effects:
+      see: {do: "!n.b / n.b := true", timeout: 2s}
+decisions:
+  done: bool = false
+operations:
+  work: {pre: "!done", goal: "n.c", effects: "done := true"}
+intentions:
+  finish: {goal: "done", start: true}
+"""
+
+
+def test_a_livelock_is_not_gone_round_again_at_every_tick() -> None:
+    """Found by the property test with operator commands: once `see` happens, `on` and
+    `off` flip `a` for ever. The livelock is reported once; with the operation held (so the
+    run is not ended as stuck), ticking again with nothing new went round the same circle
+    at every tick, 200 transitions a tick, until the watchdog of the test gave up."""
+    script = "commands:\n  - {at: 100ms, hold: work}\n"
+    run = run_scenario(load_model_text(FLIP, "<flip>"), commands=script, until=30.0)
+    livelocks = [e for e in run.summary.errors if "still firing after" in e]
+    assert len(livelocks) == 1
+    taken = [e for e in run.events if isinstance(e, ev.TransitionTaken)]
+    assert 100 <= len(taken) <= 2 * 101 + 10, len(taken)  # one livelocked tick, not 300
+    assert run.summary.end_reason == "reached 30 s"

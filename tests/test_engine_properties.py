@@ -120,6 +120,7 @@ def run_case(case: EngineCase, until: float) -> Scenario:
         case.model,
         intents=case.intents,
         faults=case.script,
+        commands=case.command_script,
         seed=case.seed,
         until=until,
         actions=[(0.0, dog.attach)],
@@ -187,13 +188,15 @@ def assert_safe_and_ended(run: Scenario, until: float) -> None:
 
 
 @CHEAP
-@given(engine_cases(with_failures=True))
+@given(engine_cases(with_failures=True, with_commands=True))
 def test_no_specification_is_violated_and_every_run_ends_with_a_reason(case: EngineCase) -> None:
-    """Parts 1 and 2, with random delays and sometimes faults: effects dropped, late, or
-    done the moment they can be."""
+    """Parts 1 and 2, with random delays and sometimes faults (effects dropped, late, or
+    done the moment they can be) and an operator's commands (holds, releases, a pause, a
+    clear, a correction) at random times."""
     run = run_case(case, SAFE_UNTIL)
     event(f"ended: {run.summary.end_reason.split(':')[0].split(' (')[0]}")
     event(f"faults: {'yes' if case.faults else 'no'}")
+    event(f"operator commands: {'yes' if case.commands else 'no'}")
     guards = any(t.transition.extracted is not None for t in run.engine.system.transitions)
     specs = "with extracted guards" if guards else "yes" if run.engine.system.specs else "no"
     event(f"specifications: {specs}")
