@@ -63,13 +63,14 @@ typecheck: setup
 test: lint typecheck
 	$(BIN)/pytest
 
-# The model-file fuzz test with many more cases than `make test` runs (300); FUZZ_CASES and
-# FUZZ_SEED choose how many and which sequence.
+# The fuzz tests of model files and of fault and command scripts, with many more cases than
+# `make test` runs (300 and 400); FUZZ_CASES (each) and FUZZ_SEED choose how many and which
+# sequence.
 FUZZ_CASES ?= 5000
 FUZZ_SEED ?= 1
 fuzz: setup
 	SEQPLAN_FUZZ_CASES=$(FUZZ_CASES) SEQPLAN_FUZZ_SEED=$(FUZZ_SEED) \
-		$(BIN)/pytest -q -p no:cacheprovider tests/test_fuzz_models.py
+		$(BIN)/pytest -q -p no:cacheprovider tests/test_fuzz_models.py tests/test_fuzz_scripts.py
 
 demo: setup
 	bash scripts/demo.sh

@@ -95,7 +95,7 @@ class CommandScript:
 
 def load_commands(path: str | Path, model: Model) -> CommandScript:
     """Read a command script for `model`; raises `ModelErrors` with every mistake located."""
-    return load_commands_text(read_script(path, "a command script"), model, str(path))
+    return load_commands_text(read_script(path, _Reader.what), model, str(path))
 
 
 def load_commands_text(text: str, model: Model, file: str = "<commands>") -> CommandScript:
@@ -111,6 +111,8 @@ ACTIONS = (*(a.value for a in Action), EXPLAIN)
 
 
 class _Reader(ScriptReader):
+    what = "a command script"
+
     def __init__(self, text: str, file: str, model: Model) -> None:
         super().__init__(text, file, model)
         self.names: Mapping[Action, list[str]] = {

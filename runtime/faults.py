@@ -70,7 +70,7 @@ class FaultScript:
 
 def load_faults(path: str | Path, model: Model) -> FaultScript:
     """Read a fault script for `model`; raises `ModelErrors` with every mistake located."""
-    return load_faults_text(read_script(path, "a fault script"), model, str(path))
+    return load_faults_text(read_script(path, _Reader.what), model, str(path))
 
 
 def load_faults_text(text: str, model: Model, file: str = "<faults>") -> FaultScript:
@@ -81,6 +81,8 @@ def load_faults_text(text: str, model: Model, file: str = "<faults>") -> FaultSc
 
 
 class _Reader(ScriptReader):
+    what = "a fault script"
+
     def __init__(self, text: str, file: str, model: Model) -> None:
         super().__init__(text, file, model)
         self.effects = {t.name for t in model.all_transitions if t.kind is TransitionKind.EFFECT}

@@ -4,18 +4,19 @@ locating each mistake like a model's (file, line, column), durations and conditi
 from __future__ import annotations
 
 import re
+import warnings
 from pathlib import Path
 from typing import Any
 
-from ruamel.yaml import YAML
 from ruamel.yaml.comments import CommentedMap
-from ruamel.yaml.error import MarkedYAMLError
+from ruamel.yaml.error import MarkedYAMLFutureWarning, YAMLError
 
 from seqplan.domains import Value
 from seqplan.durations import DurationError, parse_duration
 from seqplan.errors import ErrorSink, Location, ModelErrors
 from seqplan.expr import Expr
 from seqplan.loader import _Reader as _ModelReader
+from seqplan.loader import _yaml
 from seqplan.model import Model, VarKind
 from seqplan.query import parse_assignment, resolve_predicate
 
@@ -41,45 +42,69 @@ def read_script(path: str | Path, what: str) -> str:
 
 
 def parse_script(text: str, reader: ScriptReader) -> Any:
-    """The YAML document (round trip, so every node keeps its line and column)."""
-    yaml = YAML(typ="rt", pure=True)
-    yaml.preserve_quotes = True  # to find a condition's characters in the file again
-    yaml.version = (1, 2)
+    """The YAML document (round trip, so every node keeps its line and column), or None.
+
+    It is read through the model loader's passes, so that a script meets the same limits as
+    a model file and every mistake is located the same way: characters YAML forbids or that
+    move lines, nesting depth, recursive aliases and alias bombs, tags outside the core
+    schema, duplicate keys, numbers ruamel.yaml cannot convert. Mistakes go to `reader`'s
+    sink; the document is None after one.
+    """
+    locator = reader.locator
+    root = _document(locator, text)
+    for error in locator.sink.errors:  # the loader's words name the model file
+        message = error.message.replace("a model file", reader.what)
+        reader.sink.add(message, error.location, error.path)
+    locator.sink.errors.clear()
+    return None if reader.sink.errors else root
+
+
+def _document(locator: _ModelReader, text: str) -> Any:
+    if not locator.characters() or not locator.events():
+        return None
     try:
-        return yaml.load(text)
-    except MarkedYAMLError as error:
-        mark = error.problem_mark
-        where = reader.at(mark.line, mark.column) if mark is not None else Location(reader.file)
-        raise ModelErrors.single(f"not valid YAML: {error.problem}", where) from None
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", MarkedYAMLFutureWarning)
+            locator.duplicate_keys(_yaml().compose(text), "")
+            if locator.complex_keys:  # ruamel.yaml cannot build such a mapping
+                return None
+            yaml = _yaml()
+            yaml.allow_duplicate_keys = True  # reported above, every one of them
+            return yaml.load(text)
+    except (YAMLError, MarkedYAMLFutureWarning) as error:
+        locator.yaml_error(error)
+    except (IndexError, ValueError):  # ruamel.yaml fails on some "numbers" (`-_`, `._`)
+        locator.bad_number(_yaml().compose(text))
+    return None
 
 
 class ScriptReader:
     """Where a script's nodes stand in its file, its errors, and the values every script
     has: durations and conditions over the model's variables."""
 
+    what = "a script"
+    """What the file is, in messages ("a fault script")."""
+
     def __init__(self, text: str, file: str, model: Model) -> None:
-        self.lines = text.splitlines()
         self.file = file
         self.model = model
         self.sink = ErrorSink()
         self.locator = _ModelReader(text, file)
-        """The model loader's reader, for where an expression's characters stand."""
+        """The model loader's reader: the YAML passes, and where a node or an expression's
+        characters stand in the file (YAML's line breaks, keys merged in with `<<:`)."""
 
     def at(self, line: int, column: int, width: int = 1) -> Location:
-        snippet = self.lines[line] if 0 <= line < len(self.lines) else None
-        return Location(
-            self.file, line + 1, column + 1, snippet, column + 1 if snippet else None, width
-        )
+        return self.locator.at(line, column, width)
 
     def key_at(self, mapping: CommentedMap, key: str) -> Location:
-        line, column = mapping.lc.key(key)
-        return self.at(line, column, len(key))
+        if _merged(mapping, key):
+            return self.at(mapping.lc.line, mapping.lc.col)
+        return self.locator.key_at(mapping, key)
 
     def value_at(self, mapping: CommentedMap, key: str) -> Location:
-        line, column = mapping.lc.value(key)
-        value = mapping[key]
-        width = len(str(value)) if isinstance(value, str | int | float) else 1
-        return self.at(line, column, width)
+        if _merged(mapping, key):
+            return self.at(mapping.lc.line, mapping.lc.col)
+        return self.locator.value_at(mapping, key)
 
     def error(self, message: str, where: Location, path: str) -> None:
         self.sink.add(message, where, path)
@@ -155,3 +180,9 @@ class ScriptReader:
                 continue
             found[name] = value
         return found
+
+
+def _merged(mapping: CommentedMap, key: str) -> bool:
+    """Whether `key` came into `mapping` with `<<:` and has no place of its own: ruamel.yaml
+    records none (or None) for it, and the mistake is then shown where the mapping starts."""
+    return (getattr(mapping.lc, "data", None) or {}).get(key) is None

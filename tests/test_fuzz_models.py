@@ -14,8 +14,9 @@ import os
 import random
 import time
 import traceback
-from collections.abc import Callable
 from pathlib import Path
+
+from mutator import mutate_text, unlocated
 
 from seqplan import ModelErrors, load_model_text
 from seqplan.backends.diagnostics import model_warnings
@@ -36,87 +37,12 @@ GUARDS_UP_TO = 12
 """Guards are extracted (a BDD fixpoint) for models of at most this many variables, which
 keeps a few hundred cases within seconds; the loader runs on every case."""
 
-_PIECES = [
-    "\x00", "\x1b", "\x7f", "\t", "\u2028", "\x85", "\u200b", "\u202e", "\ufeff", "é",
-    '"', "'", "{", "}", "[", "]", ":", ": ", "- ", "#", "!", "!!", "&a ", "*a", "? ", "|", ">",
-    "&&", "||", "->", "<->", "==", ":=", "/", "?", "..", ",", " ", "\n", "\n  ", "-",
-    "0", "7", "-1", "99999999999", "1" * 4400, "2147483648", "0..9223372036854775807",
-    "true", "null", "~", ".inf", "-_", "._", "0x1F", "1e400", "!!omap", "!!set", "!!binary",
-    "!!python/object:os.system", "<<: ", "---\n", "...\n", "%YAML 1.1\n",
-]  # fmt: skip
-"""Text a mutation inserts: YAML's indicators, the expression language's operators, numbers
-at and past every limit, and the characters issue 14 found trouble with."""
-
-
-def _insert(rng: random.Random, text: str) -> str:
-    at = rng.randrange(len(text) + 1)
-    return text[:at] + rng.choice(_PIECES) + text[at:]
-
-
-def _delete(rng: random.Random, text: str) -> str:
-    at = rng.randrange(len(text) + 1)
-    return text[:at] + text[at + rng.randint(1, 12) :]
-
-
-def _replace_token(rng: random.Random, text: str) -> str:
-    words = text.split(" ")
-    words[rng.randrange(len(words))] = rng.choice(_PIECES)
-    return " ".join(words)
-
-
-def _lines(rng: random.Random, text: str) -> str:
-    lines = text.split("\n")
-    i, j = rng.randrange(len(lines)), rng.randrange(len(lines))
-    match rng.randrange(4):
-        case 0:
-            lines[i], lines[j] = lines[j], lines[i]
-        case 1:
-            lines.insert(i, lines[j])
-        case 2:
-            del lines[i]
-        case _:
-            lines[i] = " " * rng.choice((1, 2, 3, 5)) + lines[i]
-    return "\n".join(lines)
-
-
-def _nest(rng: random.Random, text: str) -> str:
-    depth = rng.choice((60, 101, 150, 300, 500))
-    at = rng.randrange(len(text) + 1)
-    piece = rng.choice(("!" * depth, "(" * depth, "[" * depth, " && x" * depth, "{a: " * depth))
-    return text[:at] + piece + text[at:]
-
-
-def _alias(rng: random.Random, text: str) -> str:
-    lines = text.split("\n")
-    i = rng.randrange(len(lines))
-    anchor = rng.choice(("&a ", "&b "))
-    if ": " in lines[i]:
-        key, _, value = lines[i].partition(": ")
-        lines[i] = f"{key}: {anchor}{value}"
-    j = rng.randrange(len(lines))
-    if ": " in lines[j]:
-        key, _, _ = lines[j].partition(": ")
-        lines[j] = f"{key}: *{anchor[1]}"
-    return "\n".join(lines)
-
-
-def _truncate(rng: random.Random, text: str) -> str:
-    return text[: rng.randrange(len(text) + 1)]
-
-
-MUTATIONS: list[Callable[[random.Random, str], str]] = [
-    _insert, _insert, _insert, _delete, _replace_token, _lines, _nest, _alias, _truncate,
-]  # fmt: skip
-
 
 def mutate(seed: int) -> tuple[Path, str]:
     """The case of `seed`: one corpus file with one to four mutations."""
     rng = random.Random(seed)
     source = rng.choice(CORPUS)
-    text = source.read_text(encoding="utf-8")
-    for _ in range(rng.randint(1, 4)):
-        text = rng.choice(MUTATIONS)(rng, text) or " "
-    return source, text
+    return source, mutate_text(rng, source.read_text(encoding="utf-8"))
 
 
 def problem(text: str) -> str | None:
@@ -127,12 +53,8 @@ def problem(text: str) -> str | None:
             supervisor = extract_guards(model)
             model_warnings(model, supervisor.guarded())  # what `seqplan show` prints next
     except ModelErrors as errors:
-        unlocated = [
-            e.render()
-            for e in errors
-            if e.location is None or e.location.line is None or e.location.column is None
-        ]
-        return f"unlocated: {unlocated[0]}" if unlocated else None
+        missing = unlocated(errors)
+        return f"unlocated: {missing}" if missing else None
     except Exception:  # any other exception is the finding
         return traceback.format_exc()
     return None
