@@ -12,6 +12,7 @@ import subprocess
 import sys
 import threading
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -308,6 +309,13 @@ def test_a_model_without_intentions_needs_intent_or_goal() -> None:
         (("--until", "2x"), "Invalid value for --until: bad duration '2x'"),
         (("--resume", "j.sqlite", "--journal", "k"), "--resume goes on writing its journal"),
         (("--journal", "k", "--no-journal"), "--journal and --no-journal exclude each other"),
+        (("--speed", "nan"), "Invalid value for '--speed': nan is not a number"),
+        (("--speed", "inf"), "Invalid value for '--speed': inf is not in the range 0.001<=x<="),
+        (("--speed", "0"), "Invalid value for '--speed': 0.0 is not in the range 0.001<=x<="),
+        (("--speed", "-2"), "Invalid value for '--speed': -2.0 is not in the range 0.001<=x<="),
+        (("--speed", "1e-300"), "Invalid value for '--speed': 1e-300 is not in the range"),
+        (("--until", "0s"), "Invalid value for --until: bad duration '0s': it must be longer"),
+        (("--until", "99999999min"), "Invalid value for --until: bad duration '99999999min': at"),
     ],
 )
 def test_options_that_exclude_each_other_or_are_malformed(
@@ -449,7 +457,7 @@ def test_every_mistake_of_a_fault_script_at_once(tmp_path: Path) -> None:
     assert lines[-1] == "5 errors"
 
 
-# Ctrl-C and SIGTERM --------------------------------------------------------------------------
+# Ctrl-C, SIGTERM, SIGHUP and SIGQUIT ------------------------------------------------------------
 
 
 def _lines_of(pipe: Any, into: queue.Queue[str | None]) -> None:
@@ -458,10 +466,28 @@ def _lines_of(pipe: Any, into: queue.Queue[str | None]) -> None:
     into.put(None)
 
 
-@pytest.mark.parametrize(("signum", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
-def test_a_signal_in_real_time_brings_the_cell_to_rest(
-    tmp_path: Path, signum: int, code: int
-) -> None:
+SIGNALS = [(signal.SIGINT, 130), (signal.SIGTERM, 143), (signal.SIGHUP, 129), (signal.SIGQUIT, 131)]
+REASONS: dict[int, str] = {
+    signal.SIGINT: "interrupted",
+    signal.SIGTERM: "terminated",
+    signal.SIGHUP: "terminated (SIGHUP)",
+    signal.SIGQUIT: "terminated (SIGQUIT)",
+}
+
+
+def _ignore_sighup() -> None:
+    signal.signal(signal.SIGHUP, signal.SIG_IGN)  # as `nohup` starts a program
+
+
+def _signalled_run(
+    tmp_path: Path,
+    *signums: int,
+    ignore_sighup: bool = False,
+    before: Callable[[int], None] = lambda pid: None,
+) -> tuple[int, str, str, int]:
+    """A real-time run of the conveyor, sent `signums` (in turn) once its plan for move is
+    printed (and `before` has looked at its process id): its exit code, standard output and
+    error, and its process group."""
     # at a fifth of real time the product needs 5 s to arrive, so the signal comes mid-run
     errors = tmp_path / "stderr"
     seen: list[str] = []
@@ -474,6 +500,7 @@ def test_a_signal_in_real_time_brings_the_cell_to_rest(
             text=True,
             cwd=ROOT,
             start_new_session=True,  # its own process group, so what it leaves behind is seen
+            preexec_fn=_ignore_sighup if ignore_sighup else None,
         ) as process,
     ):
         group = process.pid
@@ -486,7 +513,9 @@ def test_a_signal_in_real_time_brings_the_cell_to_rest(
                 line = lines.get(timeout=max(0.1, deadline - time.monotonic()))
                 assert line is not None, ("the run ended before its plan", seen)
                 seen.append(line)
-            process.send_signal(signum)
+            before(process.pid)
+            for signum in signums:
+                process.send_signal(signum)
             returncode = process.wait(timeout=TIMEOUT)
             reader.join(timeout=TIMEOUT)
             while (line := lines.get_nowait()) is not None:
@@ -495,10 +524,17 @@ def test_a_signal_in_real_time_brings_the_cell_to_rest(
             if process.poll() is None:  # only when the test failed: leave nothing behind
                 os.killpg(group, signal.SIGKILL)
                 process.wait(timeout=TIMEOUT)
-    out, err = "".join(seen), errors.read_text()
+    return returncode, "".join(seen), errors.read_text(), group
+
+
+@pytest.mark.parametrize(("signum", "code"), SIGNALS)
+def test_a_signal_in_real_time_brings_the_cell_to_rest(
+    tmp_path: Path, signum: int, code: int
+) -> None:
+    returncode, out, err, group = _signalled_run(tmp_path, signum)
     assert returncode == code, (out, err)
     assert "Traceback" not in err
-    reason = "interrupted" if signum == signal.SIGINT else "terminated"
+    reason = REASONS[signum]
     assert f"intention goal#1: executing → cancelled (the run ended ({reason}))" in out
     assert re.search(
         r"plan \(transitions, fast\) for quiet: 1 step in [0-9.]+ ms: conveyor.stop\n", out
@@ -508,6 +544,30 @@ def test_a_signal_in_real_time_brings_the_cell_to_rest(
     assert ended_after(out) < 0.5  # before the product left the first sensor
     assert "Errors: none" in out  # in particular, the quiet state was reached
     with pytest.raises(ProcessLookupError):  # no process of its group is left
+        os.killpg(group, 0)
+
+
+def _ignored_signals(pid: int) -> set[int]:
+    """The signals the process ignores, from the kernel's own record (Linux)."""
+    status = Path(f"/proc/{pid}/status").read_text()
+    mask = int(
+        next(line for line in status.splitlines() if line.startswith("SigIgn:")).split()[1], 16
+    )
+    return {n for n in range(1, 65) if mask >> (n - 1) & 1}
+
+
+def test_a_run_started_under_nohup_ignores_sighup(tmp_path: Path) -> None:
+    ignored: list[set[int]] = []
+    returncode, out, err, group = _signalled_run(
+        tmp_path,
+        signal.SIGTERM,
+        ignore_sighup=True,
+        before=lambda pid: ignored.append(_ignored_signals(pid)),
+    )
+    assert returncode == 143, (out, err)
+    # while the run went on, with its own handlers in place, SIGHUP was still ignored
+    assert signal.SIGHUP in ignored[0] and signal.SIGTERM not in ignored[0]
+    with pytest.raises(ProcessLookupError):
         os.killpg(group, 0)
 
 

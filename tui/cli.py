@@ -234,6 +234,10 @@ class _Finite(click.FloatRange):
 SECONDS = _Finite(min=0, max=LONGEST, min_open=True)
 """Every time budget on the command line: more than 0, at most a week (no `inf`, no `nan`),
 as a model's durations."""
+SPEED = _Finite(min=0.001, max=1000.0)
+"""`run --speed`: from a thousand times slower to a thousand times faster than real time
+(no `inf`, no `nan`, no 0). Beyond that the run's timers outpace the planning and the plant's
+reports; `--virtual` is the way to run as fast as the computer allows."""
 STEPS = click.IntRange(min=0, max=MAX_STEPS)
 """Every search bound on the command line, as a model's `defaults: max_steps`."""
 
@@ -550,7 +554,7 @@ def guards(model: str, as_json: bool) -> None:
 )
 @click.option(
     "--speed",
-    type=click.FloatRange(min=0, min_open=True),
+    type=SPEED,
     default=None,
     help="Run the clock this many times faster than real time.",
 )
@@ -616,7 +620,7 @@ def run(
         raise click.UsageError("--speed and --virtual exclude each other")
     if intents and goal is not None:
         raise click.UsageError("give --intent or --goal, not both")
-    limit = None if until == "done" else _duration(until)
+    limit = None if until == "done" else _duration(until, longest=LONGEST)
     rate = 1.0 if speed is None else speed
     options = RunOptions(
         intents,
@@ -655,9 +659,9 @@ def journal(file: str, kinds: tuple[str, ...], since: str | None, as_json: bool)
     journal_report(file, kinds, start, as_json, sys.stdout)
 
 
-def _duration(text: str, option: str = "--until") -> float:
+def _duration(text: str, option: str = "--until", longest: float | None = None) -> float:
     try:
-        seconds = parse_duration(text)
+        seconds = parse_duration(text, longest=longest)
     except DurationError as error:
         hint = " (or done)" if option == "--until" else ""
         raise click.BadParameter(f"{error}{hint}", param_hint=option) from None

@@ -4,8 +4,8 @@ One line per meaningful event (an operation started or completed, a plan found w
 length and time, an effect failed, an error, a cancel), never one per tick; at the end a
 summary. `--json` prints every event as a JSON line and the summary as the last line.
 Exit codes: 0 every intention done, 1 otherwise, 2 bad input, 130 after Ctrl-C (143 after
-SIGTERM, 141 when standard output was closed) once the cell has been brought to rest and the
-drivers told.
+SIGTERM, 129 after SIGHUP, 131 after SIGQUIT, 141 when standard output was closed) once the
+cell has been brought to rest and the drivers told.
 """
 
 from __future__ import annotations
@@ -43,7 +43,9 @@ from seqplan.runtime.journal import Journal, JournalError, JournalReader, Memory
 from seqplan.tui.watch import ModelWatcher
 
 EXIT_INTERRUPTED = 130
-EXIT_TERMINATED = 143
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT)
+"""The signals that bring a run's cell to rest before it exits with 128 + the signal's number
+(130, 143, 129, 131): the ones every seqplan command catches."""
 EXIT_OUTPUT_CLOSED = 141
 """128 + SIGPIPE, as if the pipe had ended the process; but the cell was brought to rest."""
 
@@ -190,23 +192,33 @@ def run_model(model: Model, options: RunOptions, out: IO[str] | None = None) -> 
     def stop(signum: int) -> Callable[[], None]:
         def handler() -> None:
             received.append(signum)
-            engine.request_stop("interrupted" if signum == signal.SIGINT else "terminated")
+            engine.request_stop(_stop_reason(signum))
 
         return handler
 
     with asyncio.Runner(loop_factory=lambda: loop) as runner:
-        for signum in (signal.SIGINT, signal.SIGTERM):
-            loop.add_signal_handler(signum, stop(signum))
+        for signum in STOP_SIGNALS:
+            if signal.getsignal(signum) is not signal.SIG_IGN:  # `nohup` stays immune
+                loop.add_signal_handler(signum, stop(signum))
         summary = runner.run(engine.run(until=options.until))
     printer.summary(summary)
     if journal is not None and not options.as_json:
         printer.write(f"Journal: {journal.path}\n")
     if received:
-        return EXIT_INTERRUPTED if received[0] == signal.SIGINT else EXIT_TERMINATED
+        return 128 + received[0]
     if printer.closed:
         _discard(stream)
         return EXIT_OUTPUT_CLOSED
     return 0 if summary.ok else 1
+
+
+def _stop_reason(signum: int) -> str:
+    """What the run says it stopped for: as before for Ctrl-C and SIGTERM, the name else."""
+    if signum == signal.SIGINT:
+        return "interrupted"
+    if signum == signal.SIGTERM:
+        return "terminated"
+    return f"terminated ({signal.Signals(signum).name})"
 
 
 def journals_folder() -> Path:
