@@ -223,20 +223,19 @@ class _Reader:
         return self.at(line, index - self.line_starts[line], width)
 
     def key_at(self, mapping: CommentedMap, key: Any) -> Location:
-        try:
-            line, column = mapping.lc.key(key)
-        except KeyError:  # a key merged in with `<<:` stands where the mapping does
+        found = _position(mapping, key, "key")
+        if found is None:  # a key merged in with `<<:` stands where the mapping does
             return self.at(mapping.lc.line, mapping.lc.col)
-        return self.at(line, column, len(str(key)))
+        return self.at(found[0], found[1], len(str(key)))
 
     def value_at(self, mapping: CommentedMap, key: Any) -> Location:
         value = mapping[key]
-        try:
-            line, column = mapping.lc.value(key)
-        except KeyError:  # merged in with `<<:`
+        found = _position(mapping, key, "value")
+        if found is None:  # merged in with `<<:`
             return self.at(mapping.lc.line, mapping.lc.col)
+        line, column = found
         if value is None:  # `key:` with nothing after it: point just after the colon
-            key_line, key_column = mapping.lc.key(key)
+            key_line, key_column = _position(mapping, key, "key") or found
             return self.at(key_line, key_column + len(_name(key)) + 1)
         plain = isinstance(value, int | float) or type(value) is str
         width = len(_plain(value)) if plain and "\n" not in _plain(value) else 1
@@ -1187,3 +1186,14 @@ def _example_initial(domain: Domain) -> str:
     if isinstance(domain, EnumDomain):
         return domain.names[0]
     return str(domain.low)
+
+
+def _position(mapping: CommentedMap, key: Any, which: str) -> tuple[int, int] | None:
+    """Where ruamel.yaml recorded `key`'s key or value (line, column), or None for a key
+    merged in with `<<:`, for which it records nothing (a KeyError) or None."""
+    try:
+        found = mapping.lc.key(key) if which == "key" else mapping.lc.value(key)
+    except KeyError:
+        return None
+    return None if found is None else (int(found[0]), int(found[1]))
+

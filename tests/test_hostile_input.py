@@ -386,3 +386,15 @@ def test_a_wide_range_with_an_increment_is_shown_quickly(tmp_path: Path) -> None
     )
     assert result.returncode == 0, result.stderr
     assert time.monotonic() - start < 30  # linear: about 3 s; quadratic: over 100 s
+
+
+def test_a_bad_key_merged_in_with_a_merge_key_is_located_at_its_mapping() -> None:
+    """Found by the scripts' fuzz test: ruamel.yaml records no position (None) for a key
+    merged in with `<<:`, and the loader unpacked it (a TypeError, a traceback)."""
+    text = "model: m\nresources:\n  r:\n    <<: {measured: {a: bool}, bogus: 1}\n"
+    with pytest.raises(ModelErrors) as raised:
+        load_model_text(text, "merge.yaml")
+    found = {(e.location.line, e.location.column) for e in raised.value if e.location}
+    messages = [e.message for e in raised.value]
+    assert any(m.startswith("unknown key 'bogus'") for m in messages)
+    assert (4, 5) in found  # the mapping the key was merged into
