@@ -1196,4 +1196,3 @@ def _position(mapping: CommentedMap, key: Any, which: str) -> tuple[int, int] | 
     except KeyError:
         return None
     return None if found is None else (int(found[0]), int(found[1]))
-
