@@ -100,7 +100,7 @@ def load_commands(path: str | Path, model: Model) -> CommandScript:
 
 def load_commands_text(text: str, model: Model, file: str = "<commands>") -> CommandScript:
     reader = _Reader(text, file, model)
-    script = reader.script(parse_script(text, reader))
+    script = reader.script(parse_script(reader))
     reader.sink.raise_if_any()
     return script
 

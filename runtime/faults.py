@@ -75,7 +75,7 @@ def load_faults(path: str | Path, model: Model) -> FaultScript:
 
 def load_faults_text(text: str, model: Model, file: str = "<faults>") -> FaultScript:
     reader = _Reader(text, file, model)
-    script = reader.script(parse_script(text, reader))
+    script = reader.script(parse_script(reader))
     reader.sink.raise_if_any()
     return script
 

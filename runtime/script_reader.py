@@ -4,19 +4,16 @@ locating each mistake like a model's (file, line, column), durations and conditi
 from __future__ import annotations
 
 import re
-import warnings
 from pathlib import Path
 from typing import Any
 
 from ruamel.yaml.comments import CommentedMap
-from ruamel.yaml.error import MarkedYAMLFutureWarning, YAMLError
 
 from seqplan.domains import Value
 from seqplan.durations import DurationError, parse_duration
 from seqplan.errors import ErrorSink, Location, ModelErrors
 from seqplan.expr import Expr
 from seqplan.loader import _Reader as _ModelReader
-from seqplan.loader import _yaml
 from seqplan.model import Model, VarKind
 from seqplan.query import parse_assignment, resolve_predicate
 
@@ -41,8 +38,9 @@ def read_script(path: str | Path, what: str) -> str:
         raise ModelErrors.single(message, Location(file)) from None
 
 
-def parse_script(text: str, reader: ScriptReader) -> Any:
-    """The YAML document (round trip, so every node keeps its line and column), or None.
+def parse_script(reader: ScriptReader) -> Any:
+    """The script's YAML document (round trip, so every node keeps its line and column), or
+    None.
 
     It is read through the model loader's passes, so that a script meets the same limits as
     a model file and every mistake is located the same way: characters YAML forbids or that
@@ -51,31 +49,12 @@ def parse_script(text: str, reader: ScriptReader) -> Any:
     sink; the document is None after one.
     """
     locator = reader.locator
-    root = _document(locator, text)
+    _, root = locator.document()
     for error in locator.sink.errors:  # the loader's words name the model file
         message = error.message.replace("a model file", reader.what)
         reader.sink.add(message, error.location, error.path)
     locator.sink.errors.clear()
     return None if reader.sink.errors else root
-
-
-def _document(locator: _ModelReader, text: str) -> Any:
-    if not locator.characters() or not locator.events():
-        return None
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("error", MarkedYAMLFutureWarning)
-            locator.duplicate_keys(_yaml().compose(text), "")
-            if locator.complex_keys:  # ruamel.yaml cannot build such a mapping
-                return None
-            yaml = _yaml()
-            yaml.allow_duplicate_keys = True  # reported above, every one of them
-            return yaml.load(text)
-    except (YAMLError, MarkedYAMLFutureWarning) as error:
-        locator.yaml_error(error)
-    except (IndexError, ValueError):  # ruamel.yaml fails on some "numbers" (`-_`, `._`)
-        locator.bad_number(_yaml().compose(text))
-    return None
 
 
 class ScriptReader:

@@ -368,23 +368,30 @@ class _Reader:
 
     # the document ------------------------------------------------------------------------
 
-    def read(self) -> DraftModel | None:
+    def document(self) -> tuple[bool, Any]:
+        """The YAML document, read through every pass before it (characters, events,
+        duplicate keys): (True, the document, None for an empty file), or (False, None)
+        after a mistake, which is in the sink. Fault and command scripts read theirs so."""
         if not self.characters() or not self.events():
-            return None
+            return False, None
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("error", MarkedYAMLFutureWarning)
                 self.duplicate_keys(_yaml().compose(self.text), "")
                 if self.complex_keys:  # ruamel.yaml cannot build such a mapping
-                    return None
+                    return False, None
                 yaml = _yaml()
                 yaml.allow_duplicate_keys = True  # reported above, every one of them
-                root = yaml.load(self.text)
+                return True, yaml.load(self.text)
         except (YAMLError, MarkedYAMLFutureWarning) as error:
             self.yaml_error(error)
-            return None
         except (IndexError, ValueError):  # ruamel.yaml fails on some "numbers" (`-_`, `._`)
             self.bad_number(_yaml().compose(self.text))
+        return False, None
+
+    def read(self) -> DraftModel | None:
+        ok, root = self.document()
+        if not ok:
             return None
         if root is None:
             self.error(
