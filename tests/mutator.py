@@ -5,6 +5,8 @@ file the project reads meets the same hostile edits."""
 from __future__ import annotations
 
 import random
+import time
+import traceback
 from collections.abc import Callable
 
 from seqplan import ModelErrors
@@ -96,3 +98,20 @@ def unlocated(errors: ModelErrors) -> str | None:
         if where is None or where.line is None or where.column is None:
             return error.render()
     return None
+
+
+def finding(read: Callable[[], object], limit: float) -> str | None:
+    """What is wrong with how `read` treats a mutated file, if anything: an exception other
+    than `ModelErrors` (its traceback), an error without a location, or more than `limit`
+    seconds."""
+    start = time.monotonic()
+    try:
+        read()
+    except ModelErrors as errors:
+        missing = unlocated(errors)
+        if missing:
+            return f"unlocated: {missing}"
+    except Exception:  # any other exception is the finding
+        return traceback.format_exc()
+    took = time.monotonic() - start
+    return f"took {took:.1f} s" if took > limit else None

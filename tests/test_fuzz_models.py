@@ -10,15 +10,14 @@ case's seed and writes the mutated file, so it can be reproduced with `seqplan s
 
 from __future__ import annotations
 
+import functools
 import os
 import random
-import time
-import traceback
 from pathlib import Path
 
-from mutator import mutate_text, unlocated
+from mutator import finding, mutate_text
 
-from seqplan import ModelErrors, load_model_text
+from seqplan import load_model_text
 from seqplan.backends.diagnostics import model_warnings
 from seqplan.backends.guards import extract_guards
 
@@ -45,30 +44,20 @@ def mutate(seed: int) -> tuple[Path, str]:
     return source, mutate_text(rng, source.read_text(encoding="utf-8"))
 
 
-def problem(text: str) -> str | None:
-    """What is wrong with how the loader treats `text`, if anything."""
-    try:
-        model = load_model_text(text, "fuzz.yaml")
-        if len(model.variables) <= GUARDS_UP_TO:
-            supervisor = extract_guards(model)
-            model_warnings(model, supervisor.guarded())  # what `seqplan show` prints next
-    except ModelErrors as errors:
-        missing = unlocated(errors)
-        return f"unlocated: {missing}" if missing else None
-    except Exception:  # any other exception is the finding
-        return traceback.format_exc()
-    return None
+def read(text: str) -> None:
+    """What `seqplan show` does with a file: load it and, where that is cheap, extract its
+    guards and work out its warnings."""
+    model = load_model_text(text, "fuzz.yaml")
+    if len(model.variables) <= GUARDS_UP_TO:
+        supervisor = extract_guards(model)
+        model_warnings(model, supervisor.guarded())  # what `seqplan show` prints next
 
 
 def test_mutated_models_never_crash_and_every_error_is_located(tmp_path: Path) -> None:
     failures: list[str] = []
     for seed in range(FUZZ_SEED * 1_000_000, FUZZ_SEED * 1_000_000 + FUZZ_CASES):
         source, text = mutate(seed)
-        start = time.monotonic()
-        found = problem(text)
-        took = time.monotonic() - start
-        if found is None and took > CASE_LIMIT:
-            found = f"took {took:.1f} s"
+        found = finding(functools.partial(read, text), CASE_LIMIT)
         if found is not None:
             case = tmp_path / f"case-{seed}.yaml"
             case.write_text(text, encoding="utf-8", errors="surrogatepass")

@@ -14,13 +14,11 @@ from __future__ import annotations
 import functools
 import os
 import random
-import time
-import traceback
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from mutator import mutate_text, unlocated
+from mutator import finding, mutate_text
 
 from seqplan import Model, ModelErrors, load_model
 from seqplan.runtime.command_script import load_commands_text
@@ -118,27 +116,11 @@ def mutate(seed: int) -> tuple[str, str, Reader, str]:
     return name, model_path, read, mutate_text(rng, source(name, text))
 
 
-def problem(read: Reader, text: str, against: Model) -> str | None:
-    """What is wrong with how the script's reader treats `text`, if anything."""
-    try:
-        read(text, against, "fuzz.yaml")
-    except ModelErrors as errors:
-        missing = unlocated(errors)
-        return f"unlocated: {missing}" if missing else None
-    except Exception:  # any other exception is the finding
-        return traceback.format_exc()
-    return None
-
-
 def test_mutated_scripts_never_crash_and_every_error_is_located(tmp_path: Path) -> None:
     failures: list[str] = []
     for seed in range(FUZZ_SEED * 1_000_000, FUZZ_SEED * 1_000_000 + FUZZ_CASES):
         name, model_path, read, text = mutate(seed)
-        start = time.monotonic()
-        found = problem(read, text, model(model_path))
-        took = time.monotonic() - start
-        if found is None and took > CASE_LIMIT:
-            found = f"took {took:.1f} s"
+        found = finding(functools.partial(read, text, model(model_path), "fuzz.yaml"), CASE_LIMIT)
         if found is not None:
             case = tmp_path / f"case-{seed}.yaml"
             case.write_text(text, encoding="utf-8", errors="surrogatepass")
