@@ -27,9 +27,13 @@ CONVEYOR_GOAL = ("--goal", "product == s2")
 
 
 def run(*args: str) -> subprocess.CompletedProcess[str]:
+    return seqplan("run", *args)
+
+
+def seqplan(*args: str) -> subprocess.CompletedProcess[str]:
     env = {k: v for k, v in os.environ.items() if k != "COLUMNS"}
     return subprocess.run(
-        [str(SEQPLAN), "run", *args],
+        [str(SEQPLAN), *args],
         capture_output=True,
         text=True,
         cwd=ROOT,
@@ -606,14 +610,7 @@ def test_a_bad_command_script_is_located_and_nothing_runs(tmp_path: Path) -> Non
 
 
 def journal_cli(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [str(SEQPLAN), "journal", *args],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-        check=False,
-        timeout=TIMEOUT,
-    )
+    return seqplan("journal", *args)
 
 
 def test_the_journal_of_a_run_reads_back_with_its_commands(tmp_path: Path) -> None:
