@@ -488,7 +488,9 @@ class Engine:
             self._request("operations", "resumed from the journal")
 
     def _commit(self) -> None:
-        if self.journal is not None:
+        """The memory into the journal, when something happened since the last commit (at
+        every tick, so an idle tick costs nothing)."""
+        if self.journal is not None and self.journal.dirty:
             self.journal.commit(self.memory())
 
     def expect_until(self, seconds: float) -> None:

@@ -153,6 +153,9 @@ class Journal:
         """This run's number in the file: 1, then 2 for its first resume, ..."""
         self._db.execute("BEGIN")
         self._set_meta({**(meta or {}), "runs": str(self.run)})
+        self.dirty = True
+        """Something was recorded since the last commit (the engine's memory changes only
+        with an event, so a commit without one has nothing to write)."""
         self._db.executemany("DELETE FROM memory WHERE key = ?", [(k,) for k in stale])
         self._open = True
 
@@ -168,6 +171,7 @@ class Journal:
         if not self._open:
             return
         data = event.data()
+        self.dirty = True
         self._db.execute(
             "INSERT INTO events (run, at, kind, data) VALUES (?, ?, ?, ?)",
             (self.run, event.at, event.kind, json.dumps(data, default=str)),
@@ -193,6 +197,7 @@ class Journal:
         self._written = rows
         self._db.execute("COMMIT")
         self._db.execute("BEGIN")
+        self.dirty = False
 
     def close(self, memory: Memory | None = None) -> None:
         if not self._open:

@@ -28,7 +28,7 @@ from seqplan.operation_planning import OperationStepKind
 from seqplan.runtime.intentions import IntentionRun
 from seqplan.runtime.runner_state import RunnerState
 from seqplan.runtime.schedule import Schedule
-from seqplan.semantics import evaluate, holds
+from seqplan.semantics import holds, successors
 from seqplan.system import CompiledTransition, State, System
 
 
@@ -197,7 +197,8 @@ def _extracted(engine: Engine, t: CompiledTransition, state: State) -> list[Reas
     extra = t.transition.extracted
     if extra is None or holds(extra, state):
         return []
-    after = next(iter(_own_successors(engine, t, state)), None)
+    # what the step would do if guard extraction allowed it: its own guard and actions
+    after = next(successors(t.transition, state, engine.system.domains), None)
     text = "its extracted guard is false: " + format_expr(extra)
     detail: dict[str, Any] = {"extracted": format_expr(extra)}
     if after is not None:
@@ -212,17 +213,6 @@ def _extracted(engine: Engine, t: CompiledTransition, state: State) -> list[Reas
                 text += f" (after it, {', then '.join(steps)} could happen and violate {spec})"
                 detail |= {"then": steps, "violates": [spec]}
     return [Reason("extracted_guard", text, detail)]
-
-
-def _own_successors(engine: Engine, t: CompiledTransition, state: State) -> list[State]:
-    """The states the transition's actions lead to, its own guard assumed (the extended
-    guard aside): what the step would do if guard extraction allowed it."""
-    after = dict(state)
-    for action in t.transition.actions:
-        if action.value is None:
-            return []
-        after[action.target] = evaluate(action.value, state)
-    return [after]
 
 
 def _way_to_violation(engine: Engine, start: State) -> tuple[list[str], str] | None:
