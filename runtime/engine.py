@@ -56,7 +56,7 @@ from seqplan.runtime.runner_state import (
 from seqplan.runtime.schedule import Completion, Schedule
 from seqplan.runtime.tick import TickResult, tick
 from seqplan.runtime.why_not import WhyNot
-from seqplan.semantics import evaluate, holds
+from seqplan.semantics import changes, evaluate, holds
 from seqplan.system import System, compile_expr
 
 R = TypeVar("R")
@@ -671,17 +671,10 @@ class Engine:
             return refused(f"{name} cannot be done now: its guard is false: {' && '.join(false)}")
         if any(a.value is None for a in transition.actions):
             return refused(f"{name} chooses a value (`:= ?`): correct the variables instead")
-        writes = {a.target: evaluate(a.value, state) for a in transition.actions if a.value}
-        measured = {
-            n: v
-            for n, v in writes.items()
-            if self.model.variables[n].kind is VarKind.MEASURED and state[n] != v
-        }
-        applied = {
-            n: v
-            for n, v in writes.items()
-            if self.model.variables[n].kind is not VarKind.MEASURED and state[n] != v
-        }
+        writes = changes(transition, state, self.system.domains)
+        kind = self.model.variables
+        measured = {n: v for n, v in writes.items() if kind[n].kind is VarKind.MEASURED}
+        applied = {n: v for n, v in writes.items() if kind[n].kind is not VarKind.MEASURED}
         if applied:
             self.runner = replace(self.runner, state={**state, **applied})
             self._publish(ev.StateChanged, changes=applied)
@@ -728,9 +721,9 @@ class Engine:
         if false:
             return refused(f"{name} cannot have happened: its guard is false: {' && '.join(false)}")
         writes = {
-            a.target: evaluate(a.value, state)
-            for a in transition.actions
-            if a.value is not None and self.model.variables[a.target].kind is VarKind.MEASURED
+            n: v
+            for n, v in changes(transition, state, self.system.domains).items()
+            if self.model.variables[n].kind is VarKind.MEASURED
         }
         self.report(writes)
         shown = ", ".join(f"{n} = {format_value(v)}" for n, v in writes.items())

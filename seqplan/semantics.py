@@ -89,5 +89,15 @@ def successors(
             yield after
 
 
+def changes(
+    transition: Transition, state: State, domains: Mapping[str, Domain]
+) -> dict[str, Value]:
+    """What taking `transition` from `state` changes (its first successor); nothing where it
+    is not enabled. For a step a person takes, whose writes the controller applies or
+    awaits."""
+    after = next(successors(transition, state, domains), None)
+    return {} if after is None else {n: v for n, v in after.items() if state[n] != v}
+
+
 def is_enabled(transition: Transition, state: State, domains: Mapping[str, Domain]) -> bool:
     return next(successors(transition, state, domains), None) is not None
