@@ -682,10 +682,8 @@ class Engine:
                 n: v for n, v in applied.items() if self.model.variables[n].kind is VarKind.GOAL
             }
             self._send_goals(goals)
-        progress = self.runner.progress
-        step = None if progress is None else progress.earliest_pending(name)
-        if progress is not None and step is not None:  # the plan's step it was
-            self.runner = replace(self.runner, progress=progress.happened(step))
+        if not measured:
+            self._step_happened(name)
         changed = [f"{name} confirmed {self._who(command)}"]
         changed += [f"{n} := {format_value(v)}" for n, v in applied.items()]
         if measured:
@@ -774,6 +772,14 @@ class Engine:
             },
         )
 
+    def _step_happened(self, name: str) -> None:
+        """A maintenance step is done (confirmed, its measured writes seen): the plan's
+        earliest pending step of it has happened, and what depends on it may go on."""
+        progress = self.runner.progress
+        step = None if progress is None else progress.earliest_pending(name)
+        if progress is not None and step is not None:
+            self.runner = replace(self.runner, progress=progress.happened(step))
+
     def _maintenance_seen(self, updates: dict[str, Value]) -> dict[str, Value]:
         """Measured updates that complete a confirmed maintenance step are its doing, not
         surprises: applied here, the rest go to the tick."""
@@ -787,6 +793,7 @@ class Engine:
                 self.runner = replace(self.runner, state={**self.runner.state, **seen})
                 self._publish(ev.StateChanged, changes=seen)
             del self.awaiting[name]
+            self._step_happened(name)
             self._publish(ev.MaintenanceDone, transition=name)
             self._request("operations", f"maintenance {name} done")
             if self._recheck_now is not None:

@@ -93,6 +93,8 @@ commands:
     assert [(e.at, e.steps[:2]) for e in recovery] == [(2.0, ("belt.stop", "belt.clear_jam"))]
     taken = [(e.at, e.transition) for e in run.events if isinstance(e, ev.TransitionTaken)]
     assert (2.0, "belt.stop") in taken and "belt.clear_jam" not in [t for _, t in taken]
+    restarted = [at for at, t in taken if t == "belt.start" and at >= 2.0]
+    assert restarted and restarted[0] >= 2.5  # only once the jam is seen cleared
     (answer,) = [e for e in run.events if isinstance(e, ev.CommandAnswered)]
     assert answer.accepted and answer.by == "anna" and answer.at == 2.0
     assert answer.changed == (
