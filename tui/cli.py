@@ -525,10 +525,16 @@ def guards(model: str, as_json: bool) -> None:
 @click.argument("model", type=click.Path(dir_okay=False), required=False)
 @click.option(
     "--plant",
-    type=click.Choice(["discrete"]),
+    type=click.Choice(["discrete", "plant2d"]),
     default="discrete",
     show_default=True,
-    help="What the engine drives: the discrete plant runs any model without physics.",
+    help="What the engine drives: the discrete plant runs any model without physics; "
+    "plant2d is the 2D physics cell of the model's layout.",
+)
+@click.option(
+    "--layout",
+    type=click.Path(dir_okay=False),
+    help="plant2d's layout (YAML). Default: MODEL's .yaml replaced by .plant2d.yaml.",
 )
 @click.option(
     "--intent",
@@ -563,7 +569,13 @@ def guards(model: str, as_json: bool) -> None:
     is_flag=True,
     help="Virtual time: as fast as the computer allows, plans computed inline.",
 )
-@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the plant's delays.")
+@click.option(
+    "--seed",
+    type=int,
+    default=0,
+    show_default=True,
+    help="Seed of the plant's randomness (its delays, plant2d's colours).",
+)
 @click.option(
     "--log",
     type=click.Path(dir_okay=False, allow_dash=True),
@@ -591,6 +603,7 @@ def guards(model: str, as_json: bool) -> None:
 def run(
     model: str | None,
     plant: str,
+    layout: str | None,
     intents: tuple[str, ...],
     goal: str | None,
     faults: str | None,
@@ -637,7 +650,11 @@ def run(
         no_journal=no_journal,
         resume=resume,
         watch=watch,
+        plant=plant,
+        layout=layout,
     )
+    if layout is not None and plant != "plant2d":
+        raise click.UsageError("--layout goes with --plant plant2d")
     sys.exit(run_model(load_model(Path(model)), options))
 
 

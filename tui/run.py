@@ -32,6 +32,9 @@ from seqplan.backends.sat.operations import SatOperationPlanner
 from seqplan.domains import format_value
 from seqplan.errors import Location, ModelError, ModelErrors
 from seqplan.model import Model
+from seqplan.plant2d.drivers import Plant2D
+from seqplan.plant2d.faults import PlantFaultScript, load_plant_faults
+from seqplan.plant2d.layout import Layout, default_layout_path, load_layout
 from seqplan.runtime import events as ev
 from seqplan.runtime.clock import scaled_event_loop, virtual_event_loop
 from seqplan.runtime.command_script import CommandScript, load_commands
@@ -69,6 +72,10 @@ class RunOptions:
     """A journal to go on from (and to go on writing)."""
     watch: bool = False
     """Run the model file's changes as they are saved (`tui.watch`)."""
+    plant: str = "discrete"
+    """`discrete` (any model, no physics) or `plant2d` (the physics cell of a layout)."""
+    layout: str | None = None
+    """plant2d's layout file; None: the model's, `MODEL.plant2d.yaml`."""
 
 
 @dataclass(frozen=True)
@@ -78,6 +85,9 @@ class Prepared:
     intents: list[str]
     faults: FaultScript
     commands: CommandScript
+    layout: Layout | None = None
+    """plant2d's layout (read against the model)."""
+    plant_faults: PlantFaultScript | None = None
 
 
 def prepare(model: Model, options: RunOptions) -> Prepared:
@@ -104,7 +114,26 @@ def prepare(model: Model, options: RunOptions) -> Prepared:
         )
     if not names and options.resume is None:
         names = [i.name for i in model.intentions if i.start]
-    script = FaultScript() if options.faults is None else load_faults(options.faults, model)
+    layout = plant_faults = None
+    if options.plant == "plant2d":
+        layout = load_layout(layout_path(model, options), model)
+        plant_faults = (
+            PlantFaultScript()
+            if options.faults is None
+            else load_plant_faults(options.faults, model, layout)
+        )
+        for flag, given in (("--watch", options.watch), ("--resume", options.resume)):
+            if given:
+                raise ModelErrors.single(
+                    f"{flag} runs on the discrete plant only (a physics world cannot be "
+                    "changed or restored while it runs)",
+                    Location(flag),
+                )
+    script = (
+        FaultScript()
+        if options.faults is None or layout is not None
+        else load_faults(options.faults, model)
+    )
     commands = (
         CommandScript() if options.commands is None else load_commands(options.commands, model)
     )
@@ -119,7 +148,51 @@ def prepare(model: Model, options: RunOptions) -> Prepared:
             f"nothing to run: no intention of the model has `start: true`; {hint}",
             Location(model.source or f"model {model.name}"),
         )
-    return Prepared(guarded(model), names, script, commands)
+    return Prepared(guarded(model), names, script, commands, layout, plant_faults)
+
+
+def layout_path(model: Model, options: RunOptions) -> str:
+    """`--layout`, or the model file's `.plant2d.yaml` beside it; bad input when neither
+    is there."""
+    if options.layout is not None:
+        return options.layout
+    if model.source is None:
+        raise ModelErrors.single("--plant plant2d needs --layout FILE", Location("--layout"))
+    path = default_layout_path(model.source)
+    if not path.is_file():
+        raise ModelErrors.single(
+            f"no plant2d layout for this model: {path} does not exist; give --layout FILE "
+            "(see examples/*.plant2d.yaml)",
+            Location(model.source),
+        )
+    return str(path)
+
+
+def build_plant2d_engine(
+    model: Model,
+    names: Sequence[str],
+    layout: Layout,
+    script: PlantFaultScript | None,
+    *,
+    seed: int,
+    virtual: bool,
+    journal: Journal | None = None,
+) -> tuple[Engine, Plant2D]:
+    """An engine on the SAT planners driving the plant2d cell of `layout` (one driver per
+    resource), then the intentions `names` started."""
+    plant = Plant2D(model, layout, script, seed=seed)
+    engine = Engine(
+        model,
+        transition_planner=SatPlanner,
+        operation_planner=SatOperationPlanner,
+        drivers=plant.drivers,
+        inline_planning=virtual,
+        journal=journal,
+    )
+    engine.bus.listen(plant.follow(lambda: engine.runner.state))
+    for name in names:
+        engine.start_intention(name)
+    return engine, plant
 
 
 def build_engine(
@@ -161,17 +234,29 @@ def run_model(model: Model, options: RunOptions, out: IO[str] | None = None) -> 
         log = _open_log(options.log)
         memory = None if options.resume is None else read_journal(options.resume).memory()
         journal = open_journal(model, options)
-        engine, plant = build_engine(
-            prepared.model,
-            prepared.intents,
-            prepared.faults,
-            seed=options.seed,
-            virtual=options.virtual,
-            journal=journal,
-            memory=memory,
-        )
+        plant: DiscretePlant | Plant2D
+        if prepared.layout is not None:
+            engine, plant = build_plant2d_engine(
+                prepared.model,
+                prepared.intents,
+                prepared.layout,
+                prepared.plant_faults,
+                seed=options.seed,
+                virtual=options.virtual,
+                journal=journal,
+            )
+        else:
+            engine, plant = build_engine(
+                prepared.model,
+                prepared.intents,
+                prepared.faults,
+                seed=options.seed,
+                virtual=options.virtual,
+                journal=journal,
+                memory=memory,
+            )
         prepared.commands.attach(engine)
-        if options.watch:
+        if options.watch and isinstance(plant, DiscretePlant):
             if model.source is None:
                 raise ModelErrors.single("--watch needs a model file", Location("--watch"))
             watcher = ModelWatcher(

@@ -1,0 +1,1118 @@
+"""The physics of a cell (pymunk, side view, metres, y up), built from its layout.
+
+The world is stepped at a fixed `dt` with `Space.threads = 1` and randomness from one
+seed, so the same layout, seed, commands and faults give the same run. The controller
+reaches it only through *signals* (`belt.motor`, `eye_end.sees`, `robot.pose`): `command`
+sets a commanded signal, `read` gives every measured one as the world now is. What lies on
+the belt, the arm, its tools, the frame, the AGV and the person are real bodies; bolt torque
+and the progress of a person's work are timed state inside the world.
+
+Faults are methods (`lift`, `jam`, `drop_tool`, `freeze`, `stick`, `block`, `work`), which
+the plant's fault script calls at their time.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+from dataclasses import dataclass, field
+
+import pymunk
+
+from seqplan.domains import Value
+from seqplan.plant2d.bodies import (
+    FRAME,
+    GHOST,
+    PERSON,
+    PRODUCT,
+    TOOL,
+    Hang,
+    Sensor,
+    Sensors,
+    box_body,
+    hang,
+    let_go,
+    static_segment,
+)
+from seqplan.plant2d.layout import Component, Layout, Point
+from seqplan.plant2d.scene import Circle, Item, Polygon, Scene, Segment
+
+AT_POSE = 0.002
+"""Metres from a pose at which the robot counts as there."""
+COUPLE = 0.3
+"""Seconds the tool changer, the jaws and the spindle take to lock, close or spin up."""
+CAMERA_TIME = 0.3
+"""Seconds the camera takes for a picture."""
+
+
+def _box(center: Point, size: Point) -> tuple[float, float, float, float]:
+    return (
+        center[0] - size[0] / 2,
+        center[1] - size[1] / 2,
+        center[0] + size[0] / 2,
+        center[1] + size[1] / 2,
+    )
+
+
+def _corners(body: pymunk.Body, shape: pymunk.Shape) -> tuple[tuple[float, float], ...]:
+    assert isinstance(shape, pymunk.Poly)
+    return tuple((p.x, p.y) for p in (body.local_to_world(v) for v in shape.get_vertices()))
+
+
+def _rect_polygon(rect: tuple[float, float, float, float]) -> Polygon:
+    x0, y0, x1, y1 = rect
+    return Polygon(((x0, y0), (x1, y0), (x1, y1), (x0, y1)))
+
+
+@dataclass
+class Belt:
+    name: str
+    shape: pymunk.Segment
+    speed: float
+    motor: bool = False
+    jammed: bool = False
+
+    def update(self) -> None:
+        a, b = self.shape.a, self.shape.b
+        length = max(1e-9, math.dist((a.x, a.y), (b.x, b.y)))
+        running = self.motor and not self.jammed
+        v = self.speed if running else 0.0
+        self.shape.surface_velocity = ((b.x - a.x) / length * v, (b.y - a.y) / length * v)
+
+
+@dataclass
+class Product:
+    name: str
+    body: pymunk.Body
+    shape: pymunk.Poly
+    color: str
+    size: Point
+
+
+@dataclass
+class Tool:
+    name: str
+    kind: str
+    stand: str
+    stands: tuple[str, ...]
+    body: pymunk.Body
+    shape: pymunk.Poly
+    size: Point
+    close: bool = False
+    closed: bool = False
+    run: bool = False
+    running: bool = False
+    since: float = 0.0
+    """When `close` or `run` last changed (the jaws and the spindle take `COUPLE`)."""
+    held: Hang | None = None
+    """What the jaws hold."""
+    last_at: str = ""
+
+    @property
+    def top(self) -> pymunk.Vec2d:
+        return self.body.local_to_world((0, self.size[1] / 2))
+
+    @property
+    def tip(self) -> pymunk.Vec2d:
+        return self.body.local_to_world((0, -self.size[1] / 2))
+
+
+@dataclass
+class Robot:
+    name: str
+    body: pymunk.Body
+    poses: dict[str, Point]
+    speed: float
+    travel: float | None
+    clearance: float
+    reach: float
+    target: str
+    pose: str
+    waypoints: list[Point] = field(default_factory=list)
+    grip: bool = False
+    """The fixed gripper (a cell without a tool changer)."""
+    gripped: Hang | None = None
+    grip_since: float = 0.0
+    lock: bool = False
+    lock_since: float = 0.0
+    tool: Hang | None = None
+    tool_name: str = "none"
+    still_since: float = 0.0
+    """When it last came to rest (jaws and suction take `COUPLE` to hold after that)."""
+    halted: float = 0.0
+    """Seconds it stood still because a person was in its way."""
+    frozen: bool = False
+
+    @property
+    def flange(self) -> pymunk.Vec2d:
+        return self.body.position
+
+
+@dataclass
+class Camera:
+    name: str
+    view: tuple[float, float, float, float]
+    stands: tuple[str, ...]
+    trigger: bool = False
+    since: float = 0.0
+    color: str = "none"
+    found: str = "none"
+
+
+@dataclass
+class Engine:
+    body: pymunk.Body
+    shape: pymunk.Poly
+    zone: Sensor
+    bolts: dict[str, Point]
+    state: dict[str, str]
+    bolts_in: bool = False
+    filters: bool = False
+    torque: dict[str, float] = field(default_factory=dict)
+
+
+@dataclass
+class Agv:
+    name: str
+    body: pymunk.Body
+    shape: pymunk.Poly
+    outside: float
+    station: float
+    speed: float
+    size: Point
+    drive: bool = False
+    dest: str = "outside"
+    at: str = "outside"
+    engine: Engine | None = None
+    station_engine: dict[str, Value] = field(default_factory=dict)
+    """The engine as the station's sensors last saw it (kept while no engine is there)."""
+    frozen: bool = False
+
+
+@dataclass
+class Frame:
+    name: str
+    body: pymunk.Body
+    shape: pymunk.Poly
+    size: Point
+    at: str = "rack"
+
+
+@dataclass
+class Job:
+    """What a person does for one task: walk somewhere, then the work in order."""
+
+    go: str | None
+    steps: list[str]
+    progress: float = 0.0
+
+
+@dataclass
+class Person:
+    name: str
+    body: pymunk.Body
+    shape: pymunk.Circle
+    places: dict[str, Point]
+    zones: dict[str, Sensor]
+    speed: float
+    work: float
+    tasks: dict[str, dict[str, object]]
+    task: str = "none"
+    at: str = "away"
+    guiding: bool = False
+    job: Job | None = None
+    goal: Point | None = None
+    blocking: float = 0.0
+    """Until when the person stands in a robot's way (a fault)."""
+    block_at: Point | None = None
+    unasked: list[str] = field(default_factory=list)
+    """Tasks done without an instruction (out of sequence: a fault)."""
+
+
+class World:
+    """The cell's physics; see the module docstring."""
+
+    def __init__(self, layout: Layout, *, seed: int = 0) -> None:
+        self.layout = layout
+        self.random = random.Random(seed)
+        self.dt = layout.dt
+        self.time = 0.0
+        self.steps = 0
+        self.space = pymunk.Space(threaded=False)
+        self.space.threads = 1
+        self.space.iterations = 20
+        self.space.gravity = (0.0, -layout.gravity)
+        self.sensors = Sensors(self.space)
+        self.stuck: dict[str, Value] = {}
+        """Signal → the value it reads while stuck (a fault)."""
+        self.frozen: set[str] = set()
+        self.belts: dict[str, Belt] = {}
+        self.products: dict[str, Product] = {}
+        self.eyes: dict[str, Sensor] = {}
+        self.bins: dict[str, Sensor] = {}
+        self.walls: list[pymunk.Segment] = []
+        self.stands: dict[str, tuple[Point, float, Sensor]] = {}
+        self.tools: dict[str, Tool] = {}
+        self.robots: dict[str, Robot] = {}
+        self.cameras: dict[str, Camera] = {}
+        self.agvs: dict[str, Agv] = {}
+        self.racks: dict[str, tuple[Point, float, Sensor]] = {}
+        self.frames: dict[str, Frame] = {}
+        self.frame_specs: dict[str, Component] = {}
+        self.engine_specs: dict[str, Component] = {}
+        self.people: dict[str, Person] = {}
+        self.zones: dict[str, Sensor] = {}
+        self._products_made = 0
+        if layout.floor is not None:
+            x0, _, x1, _ = layout.bounds
+            self.walls.append(
+                static_segment(self.space, (x0 - 5, layout.floor), (x1 + 5, layout.floor))
+            )
+        for c in layout.components:
+            getattr(self, f"_build_{c.section}")(c)
+        for frame in self.frames.values():
+            frame.at = self._frame_at(frame)
+        for agv in self.agvs.values():
+            if agv.engine is not None:
+                agv.station_engine = self._engine_values(agv.engine)
+        self.space.step(self.dt)  # the sensors find what lies in them; the clock still says 0
+        self._observe()
+
+    # building ----------------------------------------------------------------------------
+
+    def _build_belts(self, c: Component) -> None:
+        shape = static_segment(self.space, c.values["from"], c.values["to"], 0.02)
+        self.belts[c.name] = Belt(c.name, shape, c.values["speed"])
+
+    def _build_walls(self, c: Component) -> None:
+        self.walls.append(static_segment(self.space, c.values["from"], c.values["to"], 0.01))
+
+    def _build_products(self, c: Component) -> None:
+        self.add_product(
+            c.name, c.values["at"], c.values["size"], c.get("color", "none"), c.get("mass", 1.0)
+        )
+
+    def add_product(
+        self, name: str, at: Point, size: Point, color: str = "none", mass: float = 1.0
+    ) -> Product:
+        body, shape = box_body(self.space, at, size, mass=mass, kind=PRODUCT)
+        product = Product(name, body, shape, color, size)
+        self.products[name] = product
+        return product
+
+    def _build_eyes(self, c: Component) -> None:
+        box = _box(c.values["at"], c.values["size"])
+        self.eyes[c.name] = self.sensors.add(
+            c.name, self.space.static_body, box, (PRODUCT, FRAME, TOOL)
+        )
+
+    def _build_bins(self, c: Component) -> None:
+        (x, y), (w, h) = c.values["at"], c.values["size"]
+        for a, b in (
+            ((x - w / 2, y - h / 2), (x + w / 2, y - h / 2)),
+            ((x - w / 2, y - h / 2), (x - w / 2, y + h / 2)),
+            ((x + w / 2, y - h / 2), (x + w / 2, y + h / 2)),
+        ):
+            self.walls.append(static_segment(self.space, a, b, 0.01))
+        self.bins[c.name] = self.sensors.add(
+            c.name, self.space.static_body, _box((x, y), (w - 0.04, h - 0.04)), (PRODUCT,)
+        )
+
+    def _build_stands(self, c: Component) -> None:
+        (x, y), w = c.values["at"], c.get("width", 0.3)
+        self.walls.append(static_segment(self.space, (x - w / 2, y), (x + w / 2, y), 0.01))
+        zone = self.sensors.add(
+            c.name, self.space.static_body, (x - w / 2, y, x + w / 2, y + 0.1), (TOOL,)
+        )
+        self.stands[c.name] = ((x, y), w, zone)
+
+    def _build_racks(self, c: Component) -> None:
+        (x, y), w = c.values["at"], c.get("width", 1.2)
+        self.walls.append(static_segment(self.space, (x - w / 2, y), (x + w / 2, y), 0.01))
+        zone = self.sensors.add(
+            c.name, self.space.static_body, (x - w / 2, y, x + w / 2, y + 0.1), (FRAME,)
+        )
+        self.racks[c.name] = ((x, y), w, zone)
+
+    def _build_tools(self, c: Component) -> None:
+        (x, y), _, _ = self.stands[c.values["stand"]]
+        size = c.values["size"]
+        body, shape = box_body(self.space, (x, y + 0.011 + size[1] / 2), size, mass=2.0, kind=TOOL)
+        stands = tuple(c.get("stands") or [c.values["stand"]])
+        tool = Tool(c.name, c.values["kind"], c.values["stand"], stands, body, shape, size)
+        tool.last_at = c.values["stand"]
+        self.tools[c.name] = tool
+
+    def _build_robots(self, c: Component) -> None:
+        home = c.values["poses"][c.values["home"]]
+        body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+        body.position = home
+        shape = pymunk.Poly.create_box(body, (0.12, 0.06))
+        shape.sensor = True
+        shape.filter = GHOST
+        self.space.add(body, shape)
+        self.robots[c.name] = Robot(
+            c.name,
+            body,
+            dict(c.values["poses"]),
+            c.values["speed"],
+            c.get("travel"),
+            c.get("clearance", 0.5),
+            c.get("reach", 0.1),
+            c.values["home"],
+            c.values["home"],
+        )
+
+    def _build_cameras(self, c: Component) -> None:
+        self.cameras[c.name] = Camera(c.name, c.values["view"], tuple(c.get("stands") or ()))
+
+    def _build_agvs(self, c: Component) -> None:
+        size = c.values["size"]
+        y = c.get("y", size[1] / 2 + (self.layout.floor or 0.0))
+        body, shape = box_body(
+            self.space, (c.values["outside"], y), size, kind=0, body_type=pymunk.Body.KINEMATIC
+        )
+        self.agvs[c.name] = Agv(
+            c.name, body, shape, c.values["outside"], c.values["station"], c.values["speed"], size
+        )
+
+    def _build_engines(self, c: Component) -> None:
+        self.engine_specs[c.values["agv"]] = c
+        self._new_engine(self.agvs[c.values["agv"]])
+
+    def _new_engine(self, agv: Agv) -> None:
+        c = self.engine_specs[agv.name]
+        size = c.values["size"]
+        center = (agv.body.position.x, agv.body.position.y + agv.size[1] / 2 + size[1] / 2)
+        body, shape = box_body(self.space, center, size, kind=0, body_type=pymunk.Body.KINEMATIC)
+        w, h = size
+        zone = self.sensors.add(
+            f"{agv.name}_engine", body, (-w / 2, h / 2, w / 2, h / 2 + 0.05), (FRAME,)
+        )
+        bolts = dict(c.get("bolts") or {})
+        agv.engine = Engine(body, shape, zone, bolts, {b: "loose" for b in bolts})
+
+    def _build_frames(self, c: Component) -> None:
+        self.frame_specs[c.name] = c
+        self._new_frame(c.name)
+
+    def _new_frame(self, name: str) -> None:
+        c = self.frame_specs[name]
+        (x, y), _, _ = self.racks[c.values["rack"]]
+        size = c.values["size"]
+        body, shape = box_body(self.space, (x, y + 0.011 + size[1] / 2), size, mass=8.0, kind=FRAME)
+        self.frames[name] = Frame(name, body, shape, size, "rack")
+
+    def _build_operators(self, c: Component) -> None:
+        body = pymunk.Body(70.0, float("inf"))
+        body.position = c.values["start"]
+        body.velocity_func = _walking
+        shape = pymunk.Circle(body, 0.2)
+        shape.collision_type = PERSON
+        shape.filter = GHOST
+        self.space.add(body, shape)
+        places = dict(c.values["places"])
+        zones = {
+            name: self.sensors.add(
+                f"{c.name}_{name}",
+                self.space.static_body,
+                (x - 0.4, y - 0.5, x + 0.4, y + 0.5),
+                (PERSON,),
+            )
+            for name, (x, y) in places.items()
+        }
+        first = next(
+            (n for n, (x, y) in places.items() if abs(x - c.values["start"][0]) < 0.4), "away"
+        )
+        self.people[c.name] = Person(
+            c.name,
+            body,
+            shape,
+            places,
+            zones,
+            c.values["speed"],
+            c.get("work", 2.0),
+            dict(c.get("tasks") or {}),
+            at=first,
+        )
+
+    def _build_zones(self, c: Component) -> None:
+        self.zones[c.name] = self.sensors.add(
+            c.name, self.space.static_body, c.values["rect"], (PERSON,)
+        )
+
+    # the controller's side ---------------------------------------------------------------
+
+    def command(self, signal: str, value: Value) -> None:
+        """A commanded signal (`belt.motor`) takes `value`; a frozen thing ignores it."""
+        name, key = signal.split(".", 1)
+        if name in self.frozen:
+            return
+        if name in self.belts and key == "motor":
+            self.belts[name].motor = bool(value)
+        elif name in self.robots:
+            robot = self.robots[name]
+            if key == "target" and value != robot.target:
+                robot.target = str(value)
+                robot.waypoints = self._route(robot, robot.poses[str(value)])
+            elif key == "grip" and bool(value) != robot.grip:
+                robot.grip, robot.grip_since = bool(value), self.time
+            elif key == "lock" and bool(value) != robot.lock:
+                robot.lock, robot.lock_since = bool(value), self.time
+        elif name in self.tools:
+            tool = self.tools[name]
+            if key == "close" and bool(value) != tool.close:
+                tool.close, tool.since = bool(value), self.time
+            elif key == "run" and bool(value) != tool.run:
+                tool.run, tool.since = bool(value), self.time
+        elif name in self.cameras and key == "trigger":
+            camera = self.cameras[name]
+            if bool(value) != camera.trigger:
+                camera.trigger, camera.since = bool(value), self.time
+        elif name in self.agvs:
+            agv = self.agvs[name]
+            if key == "drive":
+                agv.drive = bool(value)
+            elif key == "dest":
+                agv.dest = str(value)
+        elif name in self.people and key == "task":
+            person = self.people[name]
+            if value != person.task:
+                person.task = str(value)
+                person.job = self._job(person, str(value))
+
+    def read(self) -> dict[str, Value]:
+        """Every measured signal as the world now is (stuck ones as they are stuck)."""
+        values: dict[str, Value] = {}
+        for name, eye in self.eyes.items():
+            values[f"{name}.sees"] = eye.sees()
+        for name, zone in self.bins.items():
+            values[f"{name}.full"] = zone.sees()
+        for name, robot in self.robots.items():
+            values[f"{name}.pose"] = robot.pose
+            values[f"{name}.holding"] = robot.gripped is not None
+            values[f"{name}.locked"] = robot.tool is not None
+            values[f"{name}.tool"] = robot.tool_name
+        for name, tool in self.tools.items():
+            values[f"{name}.holding"] = tool.held is not None
+            values[f"{name}.docked"] = (
+                self._attached_to(tool) is None and tool.shape in self.stands[tool.stand][2].inside
+            )
+            values[f"{name}.running"] = tool.running
+            values[f"{name}.at"] = tool.last_at
+        for name, camera in self.cameras.items():
+            values[f"{name}.color"] = camera.color
+            values[f"{name}.found"] = camera.found
+        for name, agv in self.agvs.items():
+            values[f"{name}.at"] = agv.at
+            for key, value in agv.station_engine.items():
+                values[f"{self.engine_specs[name].name}.{key}"] = value
+        for name, frame in self.frames.items():
+            values[f"{name}.at"] = frame.at
+        for name, person in self.people.items():
+            values[f"{name}.at"] = person.at
+            values[f"{name}.guiding"] = person.guiding
+        values.update({k: v for k, v in self.stuck.items() if k in values})
+        return values
+
+    # faults ------------------------------------------------------------------------------
+
+    def lift(self, product: str) -> bool:
+        """A person takes `product` away (off the belt, out of the jaws); False: no such one."""
+        found = self.products.pop(product, None)
+        if found is None:
+            return False
+        for robot in self.robots.values():
+            if robot.gripped is not None and robot.gripped.body is found.body:
+                let_go(self.space, robot.gripped)
+                robot.gripped = None
+        self.space.remove(found.body, found.shape)
+        return True
+
+    def jam(self, belt: str, jammed: bool = True) -> None:
+        self.belts[belt].jammed = jammed
+
+    def drop_tool(self, robot: str) -> str:
+        """The tool changer lets go of its tool wherever it is; the tool's name, or ''."""
+        arm = self.robots[robot]
+        if arm.tool is None:
+            return ""
+        name = arm.tool_name
+        let_go(self.space, arm.tool)
+        arm.tool, arm.tool_name = None, "none"
+        return name
+
+    def freeze(self, thing: str, frozen: bool = True) -> None:
+        """A device hangs: it stops where it is and ignores commands."""
+        if frozen:
+            self.frozen.add(thing)
+        else:
+            self.frozen.discard(thing)
+
+    def stick(self, signal: str, value: Value | None) -> None:
+        """A sensor reads `value` whatever happens (None: it works again)."""
+        if value is None:
+            self.stuck.pop(signal, None)
+        else:
+            self.stuck[signal] = value
+
+    def block(self, person: str, robot: str, seconds: float) -> None:
+        """`person` walks into `robot`'s way (where it goes next) and stays `seconds`."""
+        who, arm = self.people[person], self.robots[robot]
+        x = arm.poses[arm.target][0]
+        who.block_at = (x, who.body.position.y)
+        who.blocking = self.time + seconds
+
+    def work(self, person: str, task: str) -> None:
+        """`person` does `task`'s work without being asked (out of sequence)."""
+        who = self.people[person]
+        who.unasked.append(task)
+
+    # stepping ----------------------------------------------------------------------------
+
+    def step(self, count: int = 1) -> None:
+        for _ in range(count):
+            self._control()
+            self.space.step(self.dt)
+            self.steps += 1
+            self.time = self.steps * self.dt
+            self._observe()
+
+    def _control(self) -> None:
+        for belt in self.belts.values():
+            if belt.name not in self.frozen:
+                belt.update()
+        for person in self.people.values():
+            self._person(person)
+        for robot in self.robots.values():
+            self._move(robot)
+            self._couple(robot)
+        for tool in self.tools.values():
+            self._tool(tool)
+        for agv in self.agvs.values():
+            self._drive(agv)
+
+    def _route(self, robot: Robot, goal: Point) -> list[Point]:
+        here = robot.body.position
+        if robot.travel is None or abs(here.x - goal[0]) < 0.01:
+            return [goal]
+        return [(here.x, robot.travel), (goal[0], robot.travel), goal]
+
+    def _in_the_way(self, robot: Robot) -> bool:
+        for person in self.people.values():
+            if person.guiding:
+                continue
+            if abs(person.body.position.x - robot.body.position.x) < robot.clearance:
+                return True
+        return False
+
+    def _move(self, robot: Robot) -> None:
+        body = robot.body
+        if not robot.waypoints or robot.name in self.frozen:
+            body.velocity = (0.0, 0.0)
+            return
+        if self._in_the_way(robot):  # the safety scanner stops the arm
+            body.velocity = (0.0, 0.0)
+            robot.halted += self.dt
+            return
+        x, y = robot.waypoints[0]
+        dx, dy = x - body.position.x, y - body.position.y
+        distance = math.hypot(dx, dy)
+        if distance <= robot.speed * self.dt:
+            body.velocity = (dx / self.dt, dy / self.dt)
+            robot.waypoints.pop(0)
+            robot.still_since = self.time + self.dt
+            return
+        body.velocity = (dx / distance * robot.speed, dy / distance * robot.speed)
+
+    def _couple(self, robot: Robot) -> None:
+        if robot.name in self.frozen:
+            return
+        ready = self.time - robot.lock_since >= COUPLE
+        if robot.lock and robot.tool is None and ready and robot.lock_since > 0:
+            for tool in self.tools.values():
+                if self._attached_to(tool) is None and tool.top.get_distance(robot.flange) < 0.03:
+                    robot.tool = hang(
+                        self.space, robot.body, (0, 0), tool.body, (0, tool.size[1] / 2)
+                    )
+                    robot.tool_name = tool.name
+                    tool.last_at = "robot"
+                    break
+            robot.lock_since = 0.0  # one try per lock
+        elif not robot.lock and robot.tool is not None and ready:
+            let_go(self.space, robot.tool)
+            robot.tool, robot.tool_name = None, "none"
+        grip_ready = self.time - robot.grip_since >= COUPLE
+        settled = not robot.waypoints and self.time - robot.still_since >= COUPLE
+        if robot.grip and robot.gripped is None and grip_ready and settled:
+            for product in self.products.values():  # suction: takes what it rests on
+                top = product.body.local_to_world((0, product.size[1] / 2))
+                if top.get_distance(robot.flange) < robot.reach:
+                    robot.gripped = hang(
+                        self.space, robot.body, (0, 0), product.body, (0, product.size[1] / 2)
+                    )
+                    break
+        elif not robot.grip and robot.gripped is not None and grip_ready:
+            let_go(self.space, robot.gripped)
+            robot.gripped = None
+
+    def _attached_to(self, tool: Tool) -> Robot | None:
+        for robot in self.robots.values():
+            if robot.tool is not None and robot.tool.body is tool.body:
+                return robot
+        return None
+
+    def _tool(self, tool: Tool) -> None:
+        robot = self._attached_to(tool)
+        ready = self.time - tool.since >= COUPLE
+        if tool.name in self.frozen:
+            return
+        if tool.kind == "gripper":
+            still = (
+                robot is not None
+                and not robot.waypoints
+                and self.time - robot.still_since >= COUPLE
+            )
+            if tool.close and still and tool.held is None and ready:
+                tool.closed = True
+                for frame in self.frames.values():
+                    top = frame.body.local_to_world((0, frame_height(frame) / 2))
+                    if top.get_distance(tool.tip) < 0.05:
+                        tool.held = hang(
+                            self.space,
+                            tool.body,
+                            (0, -tool.size[1] / 2),
+                            frame.body,
+                            (0, frame_height(frame) / 2),
+                        )
+                        break
+            elif not tool.close and ready:
+                tool.closed = False
+                if tool.held is not None:
+                    let_go(self.space, tool.held)
+                    tool.held = None
+        else:
+            powered = robot is not None and tool.run
+            if powered and ready:
+                tool.running = True
+            elif not powered and (ready or robot is None):
+                tool.running = False
+            if tool.running:
+                self._tighten(tool)
+        if robot is None:
+            for stand in tool.stands:
+                if tool.shape in self.stands[stand][2].inside:
+                    tool.last_at = stand
+
+    def _tighten(self, tool: Tool) -> None:
+        for name, agv in self.agvs.items():
+            engine = agv.engine
+            if engine is None or not engine.bolts_in:
+                continue
+            spec = self.engine_specs[name]
+            for bolt, offset in engine.bolts.items():
+                point = engine.body.local_to_world(offset)
+                if engine.state[bolt] == "loose" and point.get_distance(tool.tip) < 0.03:
+                    engine.torque[bolt] = engine.torque.get(bolt, 0.0) + self.dt
+                    if engine.torque[bolt] >= spec.get("tighten", 2.0):
+                        engine.state[bolt] = "robot"
+
+    def _drive(self, agv: Agv) -> None:
+        body = agv.body
+        goal = agv.station if agv.dest == "station" else agv.outside
+        dx = goal - body.position.x
+        if not agv.drive or agv.name in self.frozen or abs(dx) < 1e-6:
+            body.velocity = (0.0, 0.0)
+        elif abs(dx) <= agv.speed * self.dt:
+            body.velocity = (dx / self.dt, 0.0)
+        else:
+            body.velocity = (math.copysign(agv.speed, dx), 0.0)
+        if agv.engine is not None:
+            engine = agv.engine
+            offset = agv.size[1] / 2 + (engine.shape.bb.top - engine.shape.bb.bottom) / 2
+            engine.body.velocity = body.velocity
+            engine.body.position = (body.position.x, body.position.y + offset)
+
+    def _observe(self) -> None:
+        """What the sensors and the devices report after a step."""
+        for robot in self.robots.values():
+            target = robot.poses[robot.target]
+            if not robot.waypoints and robot.flange.get_distance(target) < AT_POSE:
+                robot.pose = robot.target
+        for camera in self.cameras.values():
+            self._look(camera)
+        for agv in self.agvs.values():
+            x = agv.body.position.x
+            was = agv.at
+            agv.at = (
+                "station"
+                if abs(x - agv.station) < 0.005
+                else "outside"
+                if abs(x - agv.outside) < 0.005
+                else "between"
+            )
+            if agv.at == "station" and agv.engine is not None:
+                if was != "station":  # a new engine docks: its kit goes on the rack
+                    for name in self.frame_specs:
+                        if name not in self.frames:
+                            self._new_frame(name)
+                agv.station_engine = self._engine_values(agv.engine)
+            elif agv.at == "outside" and was == "between":
+                self._engine_leaves(agv)
+        for frame in self.frames.values():
+            frame.at = self._frame_at(frame)
+
+    def _engine_values(self, engine: Engine) -> dict[str, Value]:
+        values: dict[str, Value] = {"bolts_in": engine.bolts_in, "filters": engine.filters}
+        values.update(engine.state)
+        return values
+
+    def _engine_leaves(self, agv: Agv) -> None:
+        """The finished engine goes with its frame; the next one comes on the AGV."""
+        engine = agv.engine
+        if engine is None:
+            return
+        for name, frame in list(self.frames.items()):
+            if frame.shape in engine.zone.inside:
+                self.space.remove(frame.body, frame.shape)
+                del self.frames[name]
+        self.sensors.remove(engine.zone)
+        self.space.remove(engine.body, *engine.body.shapes)
+        self._new_engine(agv)
+
+    def _frame_at(self, frame: Frame) -> str:
+        if any(frame.shape in zone.inside for _, _, zone in self.racks.values()):
+            return "rack"
+        if any(
+            tool.held is not None and tool.held.body is frame.body for tool in self.tools.values()
+        ):
+            return "carried"
+        for agv in self.agvs.values():
+            if agv.engine is not None and frame.shape in agv.engine.zone.inside:
+                return "engine"
+        return frame.at
+
+    def _look(self, camera: Camera) -> None:
+        if not camera.trigger:
+            if self.time - camera.since >= CAMERA_TIME / 2:
+                camera.color, camera.found = "none", "none"
+            return
+        if self.time - camera.since < CAMERA_TIME:
+            return
+        x0, y0, x1, y1 = camera.view
+        color = "none"
+        for product in self.products.values():
+            p = product.body.position
+            if x0 <= p.x <= x1 and y0 <= p.y <= y1:
+                color = product.color
+        if camera.color == "none":  # one picture per trigger: the colour stays until released
+            camera.color = color
+        found = "none"
+        for tool in self.tools.values():
+            if tool.kind != "nutrunner" or self._attached_to(tool) is not None:
+                continue
+            for stand in camera.stands:
+                if tool.shape in self.stands[stand][2].inside:
+                    found = stand
+        camera.found = found
+
+    # the person ----------------------------------------------------------------------------
+
+    def _job(self, person: Person, task: str) -> Job | None:
+        work = person.tasks.get(task)
+        if work is None:
+            return None
+        steps: list[str] = []
+        if work.get("guide"):
+            steps.append(f"guide:{work['guide']}")
+        if work.get("place_bolts"):
+            steps.append("place_bolts")
+        tighten = work.get("tighten")
+        if isinstance(tighten, list):
+            steps += [f"tighten:{b}" for b in tighten]
+        if work.get("filters"):
+            steps.append("filters")
+        go = work.get("go")
+        return Job(str(go) if go is not None else None, steps)
+
+    def _person(self, person: Person) -> None:
+        body = person.body
+        if person.name in self.frozen:
+            body.velocity = (0.0, 0.0)
+            return
+        if person.blocking > self.time and person.block_at is not None:
+            goal: Point | None = person.block_at
+        else:
+            person.block_at = None
+            if person.job is None and person.unasked:
+                person.job = self._job(person, person.unasked.pop(0))
+            job = person.job
+            goal = None if job is None or job.go is None else person.places[job.go]
+            if person.guiding and (
+                job is None or not any(s.startswith("guide:") for s in job.steps)
+            ):
+                person.guiding = False  # let go of the frame when the task is over
+        if goal is not None:
+            dx = goal[0] - body.position.x
+            if abs(dx) <= person.speed * self.dt:
+                body.velocity = (dx / self.dt, 0.0)
+            else:
+                body.velocity = (math.copysign(person.speed, dx), 0.0)
+        else:
+            body.velocity = (0.0, 0.0)
+        standing = goal is not None and abs(goal[0] - body.position.x) < 0.01
+        if standing:
+            for place, zone in person.zones.items():
+                if zone.sees() and abs(person.places[place][0] - body.position.x) < 0.4:
+                    person.at = place
+        job = person.job
+        if job is None or not standing or person.block_at is not None:
+            return
+        if job.go is not None and person.at != job.go:
+            return
+        while job.steps and self._done(person, job.steps[0]):
+            job.steps.pop(0)
+            job.progress = 0.0
+        if not job.steps:
+            return
+        step = job.steps[0]
+        if not self._can(person, step):
+            return
+        job.progress += self.dt
+        if job.progress >= self._takes(person, step):
+            self._finish(person, step)
+            if not step.startswith("guide:"):
+                job.steps.pop(0)
+            job.progress = 0.0
+
+    def _engine(self) -> Engine | None:
+        for agv in self.agvs.values():
+            if agv.at == "station" and agv.engine is not None:
+                return agv.engine
+        return None
+
+    def _done(self, person: Person, step: str) -> bool:
+        engine = self._engine()
+        if step.startswith("guide:"):
+            frame = self.frames.get(step.split(":", 1)[1])
+            if frame is None or frame.at == "engine":
+                person.guiding = False
+                return person.job is not None and len(person.job.steps) > 1
+            return False
+        if engine is None:
+            return False
+        if step == "place_bolts":
+            return engine.bolts_in
+        if step.startswith("tighten:"):
+            return engine.state.get(step.split(":", 1)[1], "loose") != "loose"
+        if step == "filters":
+            return engine.filters
+        return True
+
+    def _can(self, person: Person, step: str) -> bool:
+        engine = self._engine()
+        if step.startswith("guide:"):
+            frame = self.frames.get(step.split(":", 1)[1])
+            held = frame is not None and any(
+                t.held is not None and t.held.body is frame.body for t in self.tools.values()
+            )
+            return held and not person.guiding
+        if engine is None:
+            return False
+        on = any(f.shape in engine.zone.inside for f in self.frames.values())
+        if step == "place_bolts":
+            return on
+        if step.startswith("tighten:"):
+            return engine.bolts_in
+        if step == "filters":
+            return on
+        return False
+
+    def _takes(self, person: Person, step: str) -> float:
+        if step.startswith("guide:"):
+            return person.work / 2
+        if step in ("place_bolts", "filters"):
+            return person.work * 2
+        return person.work
+
+    def _finish(self, person: Person, step: str) -> None:
+        engine = self._engine()
+        if step.startswith("guide:"):
+            person.guiding = True
+        elif engine is not None and step == "place_bolts":
+            engine.bolts_in = True
+        elif engine is not None and step.startswith("tighten:"):
+            engine.state[step.split(":", 1)[1]] = "hand"
+        elif engine is not None and step == "filters":
+            engine.filters = True
+
+    # pictures ------------------------------------------------------------------------------
+
+    def scene(self) -> Scene:
+        """The world as labelled shapes, back to front (see `plant2d.scene`)."""
+        items: list[Item] = []
+        for name, zone in self.zones.items():
+            items.append(Item("zone", name, _rect_polygon(_bb(zone.shape)), zone.sees()))
+        for name, belt in self.belts.items():
+            items.append(
+                Item(
+                    "belt",
+                    name,
+                    Segment(_v(belt.shape.a), _v(belt.shape.b), belt.shape.radius),
+                    belt.motor and not belt.jammed,
+                    belt.jammed or name in self.frozen,
+                )
+            )
+        for name, ((x, y), w, zone) in self.racks.items():
+            items.append(
+                Item("rack", name, Segment((x - w / 2, y), (x + w / 2, y), 0.02), zone.sees())
+            )
+        for name, ((x, y), w, zone) in self.stands.items():
+            items.append(
+                Item("stand", name, Segment((x - w / 2, y), (x + w / 2, y), 0.02), zone.sees())
+            )
+        for name, zone in self.bins.items():
+            items.append(Item("bin", name, _rect_polygon(_bb(zone.shape)), zone.sees()))
+        for name, agv in self.agvs.items():
+            items.append(
+                Item(
+                    "agv",
+                    name,
+                    Polygon(_corners(agv.body, agv.shape)),
+                    agv.drive,
+                    name in self.frozen,
+                    agv.at,
+                )
+            )
+            engine = agv.engine
+            if engine is not None:
+                items.append(
+                    Item(
+                        "engine",
+                        f"{name}_engine",
+                        Polygon(_corners(engine.body, engine.shape)),
+                        engine.bolts_in,
+                    )
+                )
+        for name, frame in self.frames.items():
+            items.append(
+                Item(
+                    "frame",
+                    name,
+                    Polygon(_corners(frame.body, frame.shape)),
+                    frame.at == "carried",
+                    label=frame.at,
+                )
+            )
+        engine = self._engine() or next((a.engine for a in self.agvs.values() if a.engine), None)
+        if engine is not None and engine.bolts_in:
+            for bolt, offset in engine.bolts.items():
+                p = engine.body.local_to_world(offset)
+                items.append(
+                    Item(
+                        "bolt",
+                        bolt,
+                        Circle((p.x, p.y), 0.02),
+                        engine.state[bolt] != "loose",
+                        label=engine.state[bolt],
+                    )
+                )
+        if engine is not None and engine.filters:
+            x, y = engine.body.position
+            items.append(Item("filter", "filters", Circle((x + 0.3, y), 0.06), True))
+        for name, product in self.products.items():
+            items.append(
+                Item(
+                    "product",
+                    name,
+                    Polygon(_corners(product.body, product.shape)),
+                    False,
+                    label=product.color,
+                )
+            )
+        for name, eye in self.eyes.items():
+            fault = any(k.startswith(f"{name}.") for k in self.stuck)
+            items.append(
+                Item(
+                    "sensor",
+                    name,
+                    _rect_polygon(_bb(eye.shape)),
+                    bool(self.read()[f"{name}.sees"]),
+                    fault,
+                )
+            )
+        for name, camera in self.cameras.items():
+            items.append(
+                Item(
+                    "camera",
+                    name,
+                    _rect_polygon(camera.view),
+                    camera.trigger,
+                    name in self.frozen,
+                    camera.color if camera.color != "none" else camera.found,
+                )
+            )
+        for name, tool in self.tools.items():
+            items.append(
+                Item(
+                    "tool",
+                    name,
+                    Polygon(_corners(tool.body, tool.shape)),
+                    self._attached_to(tool) is not None,
+                    name in self.frozen,
+                    label=tool.kind,
+                )
+            )
+        for name, robot in self.robots.items():
+            x, y = robot.flange
+            top = robot.travel if robot.travel is not None else self.layout.bounds[3]
+            items.append(
+                Item(
+                    "arm",
+                    f"{name}_mast",
+                    Segment((x, y), (x, max(top, y) + 0.1), 0.02),
+                    bool(robot.waypoints),
+                    name in self.frozen,
+                )
+            )
+            items.append(
+                Item(
+                    "arm",
+                    name,
+                    Polygon(_corners(robot.body, next(iter(robot.body.shapes)))),
+                    robot.tool is not None or robot.gripped is not None,
+                    name in self.frozen,
+                    robot.pose,
+                )
+            )
+        for name, person in self.people.items():
+            x, y = person.body.position
+            items.append(
+                Item(
+                    "operator",
+                    name,
+                    Circle((x, y), person.shape.radius),
+                    person.guiding,
+                    person.block_at is not None,
+                    person.task,
+                )
+            )
+        return Scene(self.time, self.layout.bounds, tuple(items))
+
+
+def frame_height(frame: Frame) -> float:
+    return frame.size[1]
+
+
+def _bb(shape: pymunk.Shape) -> tuple[float, float, float, float]:
+    bb = shape.bb
+    return (bb.left, bb.bottom, bb.right, bb.top)
+
+
+def _v(vector: pymunk.Vec2d) -> tuple[float, float]:
+    return (vector.x, vector.y)
+
+
+def _walking(body: pymunk.Body, gravity: tuple[float, float], damping: float, dt: float) -> None:
+    """A person walks on the floor: gravity does not pull them down through the picture."""
+    pymunk.Body.update_velocity(body, (0.0, 0.0), 1.0, dt)
