@@ -241,6 +241,7 @@ class World:
         self.space = pymunk.Space(threaded=False)
         self.space.threads = 1
         self.space.iterations = 20
+        self.space.collision_slop = 0.0005  # metres: pymunk's default (0.1) is for pixels
         self.space.gravity = (0.0, -layout.gravity)
         self.sensors = Sensors(self.space)
         self.stuck: dict[str, Value] = {}
@@ -599,6 +600,10 @@ class World:
         return [(here.x, robot.travel), (goal[0], robot.travel), goal]
 
     def _in_the_way(self, robot: Robot) -> bool:
+        """A person (not guiding with it) under the arm while it is below travel height: the
+        safety scanner stops it (above, it passes over people's heads)."""
+        if robot.travel is not None and robot.flange.y >= robot.travel - 0.05:
+            return False
         for person in self.people.values():
             if person.guiding:
                 continue
@@ -776,7 +781,7 @@ class World:
             if frame.shape in engine.zone.inside:
                 self.space.remove(frame.body, frame.shape)
                 del self.frames[name]
-        self.sensors.remove(engine.zone)
+        self.sensors.by_shape.pop(engine.zone.shape, None)
         self.space.remove(engine.body, *engine.body.shapes)
         self._new_engine(agv)
 
@@ -896,8 +901,8 @@ class World:
         if step.startswith("guide:"):
             frame = self.frames.get(step.split(":", 1)[1])
             if frame is None or frame.at == "engine":
-                person.guiding = False
-                return person.job is not None and len(person.job.steps) > 1
+                person.guiding = False  # the frame is down: let go
+                return True
             return False
         if engine is None:
             return False
