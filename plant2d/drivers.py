@@ -25,6 +25,7 @@ from seqplan.model import Model, VarKind
 from seqplan.plant2d.faults import PlantFault, PlantFaultScript
 from seqplan.plant2d.layout import Binding, Layout, check_model
 from seqplan.plant2d.world import World
+from seqplan.runtime import events as ev
 from seqplan.runtime.drivers import ControllerLink
 from seqplan.semantics import holds
 
@@ -69,6 +70,7 @@ class Plant2D:
         self._running = 0
         self._memory: Callable[[], Mapping[str, Value]] | None = None
         self._last_alive = -math.inf
+        self._transitions = {t.name: t for t in model.all_transitions}
 
     @property
     def resources(self) -> tuple[str, ...]:
@@ -76,9 +78,28 @@ class Plant2D:
 
     def follow(self, memory: Callable[[], Mapping[str, Value]]) -> Callable[[object], None]:
         """Read the controller's memory (for `when:` conditions of faults); returns a bus
-        listener (`engine.bus.listen(plant.follow(lambda: engine.runner.state))`)."""
+        listener (`engine.bus.listen(plant.follow(lambda: engine.runner.state))`) through
+        which the operator agent reads its work instructions: the work the plan expects
+        comes first (the bolts it names, in its order)."""
         self._memory = memory
-        return lambda event: None
+        people = {
+            b.variable.split(".", 1)[0]: b.signal.split(".", 1)[0]
+            for b in self.layout.bindings
+            if b.signal.split(".", 1)[0] in self.world.people and b.goal
+        }
+
+        def listener(event: object) -> None:
+            if isinstance(event, ev.WorkInstruction) and event.resource in people:
+                bolts = [
+                    binding.signal.split(".", 1)[1]
+                    for name in event.expected
+                    if name in self._transitions
+                    for action in self._transitions[name].actions
+                    if (binding := self.layout.by_variable.get(action.target)) is not None
+                ]
+                self.world.instructed(people[event.resource], bolts)
+
+        return listener
 
     # what the drivers share ------------------------------------------------------------
 

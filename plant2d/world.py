@@ -564,6 +564,19 @@ class World:
         who.block_at = (x, who.body.position.y)
         who.blocking = self.time + seconds
 
+    def instructed(self, person: str, first: list[str]) -> None:
+        """The instruction names work in an order (bolts `first`): the person does that
+        work first, then the rest of their task."""
+        job = self.people[person].job
+        if job is None:
+            return
+        wanted = [f"tighten:{b}" for b in first if f"tighten:{b}" in job.steps]
+        if wanted:
+            rest = [s for s in job.steps if s not in wanted]
+            head = [s for s in rest if not s.startswith("tighten:")]
+            job.steps = head + wanted + [s for s in rest if s.startswith("tighten:")]
+            job.progress = 0.0
+
     def work(self, person: str, task: str) -> None:
         """`person` does `task`'s work without being asked (out of sequence)."""
         who = self.people[person]

@@ -1,0 +1,105 @@
+"""Both example cells run to done on the plant2d physics (issue 11), in virtual time: the
+world did the work (the product lies in the bin, the engine left with its frame and its
+bolts tight), no resource specification was ever violated, and the same seed gives the same
+run, event for event."""
+
+from __future__ import annotations
+
+from plant2d_runs import ASSEMBLY, ROBOT, cell, run_cell
+
+from seqplan.plant2d.world import World
+from seqplan.runtime import events as ev
+
+
+def test_the_conveyor_robot_cell_delivers_its_product_into_the_bin() -> None:
+    run = run_cell(ROBOT)
+    assert run.summary.ok, run.summary
+    assert run.summary.completed_operations == {"move": 1, "scan": 1, "pick": 1, "place": 1}
+    assert run.final["product"] == "bin" and run.final["color"] == "red"
+    world = run.plant.world
+    product = world.products["p1"].body.position
+    assert 2.25 < product.x < 2.75 and product.y < 0.5, product  # inside the bin, physically
+    assert world.bins["bin"].sees()
+    assert world.robots["robot"].gripped is None
+    assert not run.violations
+    assert not run.of(ev.EffectFailed) and not run.of(ev.Unexpected)
+    # the belt carried it: about 1.65 m at 0.5 m/s before `move` completed
+    (moved,) = [e for e in run.of(ev.OperationChanged) if e.operation == "move" and e.after == "idle"]
+    assert 3.0 < moved.at < 4.0
+
+
+def test_the_assembly_cell_assembles_the_engine_and_sends_it_away() -> None:
+    run = run_cell(ASSEMBLY)
+    assert run.summary.ok, run.summary
+    done = run.summary.completed_operations
+    assert set(done) == {
+        "bring_engine",
+        "locate_nutrunner",
+        "lift_frame",
+        "place_bolts",
+        *(f"tighten_b{k}" for k in range(1, 7)),
+        "mount_filters",
+        "send_away",
+    }
+    assert run.final["engine_at"] == "gone" and run.final["agv.at"] == "outside"
+    assert all(run.final[f"engine.b{k}"] != "loose" for k in range(1, 7))
+    world = run.plant.world
+    agv = world.agvs["agv"]
+    assert abs(agv.body.position.x - agv.outside) < 1e-6
+    engine = agv.engine
+    assert engine is not None and not engine.bolts_in  # the next engine, not yet assembled
+    assert "frame" not in world.frames  # the frame left on the assembled engine
+    robot = world.robots["robot"]
+    assert robot.tool_name == run.final["robot.tool"]  # what it reported is what it carries
+    assert world.read()["nutrunner.at"] == run.final["nutrunner.at"]
+    if robot.tool is not None:
+        assert robot.tool.body is world.tools[robot.tool_name].body
+    assert not run.violations
+    assert not run.of(ev.EffectFailed)
+    assert world.people["operator"].at == "away"
+
+
+def test_the_same_seed_gives_the_same_run_and_the_world_the_same_bodies() -> None:
+    first, second = run_cell(ASSEMBLY, until=30.0), run_cell(ASSEMBLY, until=30.0)
+    assert first.trace() == second.trace()
+    assert len(first.trace()) > 50
+    a, b = first.plant.world, second.plant.world
+    assert a.steps == b.steps > 0
+    assert a.robots["robot"].body.position == b.robots["robot"].body.position
+    assert a.people["operator"].body.position == b.people["operator"].body.position
+
+
+def test_the_world_replays_exactly_and_the_seed_is_what_varies_it() -> None:
+    """Without the engine: the same commands give bit-identical bodies."""
+    _, layout = cell(ROBOT)
+
+    def drive() -> tuple[float, float]:
+        world = World(layout, seed=3)
+        world.command("belt.motor", True)
+        world.step(400)
+        position = world.products["p1"].body.position
+        return (position.x, position.y)
+
+    assert drive() == drive()
+    assert drive()[0] > 1.7  # it rode the belt to the end stop
+
+
+def test_the_scene_shows_every_body_sensor_and_zone_with_its_state() -> None:
+    _, layout = cell(ASSEMBLY)
+    world = World(layout)
+    scene = world.scene()
+    kinds = {item.kind for item in scene.items}
+    assert {"agv", "engine", "frame", "rack", "stand", "tool", "arm", "camera", "operator", "zone"} <= kinds
+    assert scene.named("frame").label == "rack"
+    assert not scene.named("robot").active  # nothing on the tool changer
+    world.command("agv.dest", "station")
+    world.command("agv.drive", True)
+    world.step(120)
+    moved = world.scene()
+    assert moved.named("agv").active
+    assert moved.named("agv").shape != scene.named("agv").shape
+    _, robot_layout = cell(ROBOT)
+    cell_scene = World(robot_layout).scene()
+    assert cell_scene.named("eye_start").active and not cell_scene.named("eye_end").active
+    assert cell_scene.named("p1").kind == "product" and cell_scene.named("p1").label == "red"
+    assert cell_scene.bounds == robot_layout.bounds
