@@ -27,10 +27,12 @@ from seqplan.plant2d.layout import Binding, Layout, check_model
 from seqplan.plant2d.world import World
 from seqplan.runtime import events as ev
 from seqplan.runtime.drivers import ControllerLink
-from seqplan.semantics import holds
+from seqplan.semantics import evaluate, holds
 
 FRAME_STEPS = 4
 """Physics steps per frame (at 1/120 s: 30 frames a second)."""
+BY_HAND = 2.0
+"""Seconds a person takes for a confirmed maintenance step."""
 
 
 class Plant2D:
@@ -89,6 +91,11 @@ class Plant2D:
         }
 
         def listener(event: object) -> None:
+            if isinstance(event, ev.CommandAnswered) and event.accepted and self._loop:
+                if event.command == "confirm":  # the person does it now: it takes a while
+                    self._loop.call_later(BY_HAND, self._by_hand, event.target)
+                elif event.command == "ack":  # the person has done it
+                    self._by_hand(event.target)
             if isinstance(event, ev.WorkInstruction) and event.resource in people:
                 bolts = [
                     binding.signal.split(".", 1)[1]
@@ -182,6 +189,19 @@ class Plant2D:
     def reported(self, values: Mapping[str, Value]) -> None:
         self._reported.update(values)
 
+    def _by_hand(self, name: str) -> None:
+        """A person does a maintenance step or their work in the world: each of its measured
+        writes that the world knows how to make by hand."""
+        transition = self._transitions.get(name)
+        if transition is None:
+            return
+        view = self._view(self.values())
+        for action in transition.actions:
+            binding = self.layout.by_variable.get(action.target)
+            if binding is None or binding.goal or action.value is None:
+                continue
+            self.world.by_hand(binding.signal, evaluate(action.value, view))
+
     # faults ------------------------------------------------------------------------------
 
     def _later(self, seconds: float | None, undo: Callable[[], None]) -> None:
@@ -238,6 +258,8 @@ class ResourceDriver:
         self.cut_off = False
         """No heartbeat, no readings, no goals (a frozen or disconnected resource)."""
         self.stopped_by_controller = False
+        self.lost_count = 0
+        """How often it took its controller-lost values (for tests)."""
 
     async def start(self, link: ControllerLink) -> None:
         self._link = link
@@ -303,6 +325,7 @@ class ResourceDriver:
     def _controller_lost(self) -> None:
         """The resource takes its controller-lost goal values by itself."""
         self._lost_applied = True
+        self.lost_count += 1
         if self._lost:
             frozen = self.resource in self.plant.world.frozen
             if not frozen:

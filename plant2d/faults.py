@@ -6,6 +6,7 @@ faults:
   - {when: "conveyor.between", lift: p1}          # a person takes product p1 away
   - {at: 2s, jam: belt, for: 3s}                  # the belt stops though its motor runs
   - {when: "frame.at == carried", drop_tool: robot}   # the tool changer lets go
+  - {at: 1s, drop_tool: gripper}                  # knocked off the arm or its stand
   - {at: 5s, freeze: robot, for: 4s}              # the device hangs: no motion, no heartbeat
   - {at: 1s, stick: {conveyor.s2: false}, for: 10s}   # a sensor reads a value, whatever is
   - {at: 3s, disconnect: camera, for: 6s}         # its cable is cut: no heartbeat, readings, goals
@@ -87,7 +88,7 @@ class _Reader(ScriptReader):
         self.names: dict[str, list[str]] = {
             "lift": [c.name for c in layout.section("products")],
             "jam": [c.name for c in layout.section("belts")],
-            "drop_tool": [c.name for c in layout.section("robots")],
+            "drop_tool": [c.name for c in (*layout.section("robots"), *layout.section("tools"))],
             "freeze": sorted(layout.resources),
             "disconnect": sorted(layout.resources),
             "block": [c.name for c in layout.section("robots")] if people else [],

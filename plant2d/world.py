@@ -224,9 +224,11 @@ class Person:
     goal: Point | None = None
     blocking: float = 0.0
     """Until when the person stands in a robot's way (a fault)."""
-    block_at: Point | None = None
-    unasked: list[str] = field(default_factory=list)
-    """Tasks done without an instruction (out of sequence: a fault)."""
+    block_robot: str | None = None
+    """The robot whose way they stand in (they follow where it goes next)."""
+    unasked: list[Job | None] = field(default_factory=list)
+    """The jobs interrupted by work done without an instruction (out of sequence: a
+    fault), to go back to."""
 
 
 class World:
@@ -436,6 +438,8 @@ class World:
             dict(c.get("tasks") or {}),
             at=first,
         )
+        person = self.people[c.name]
+        person.job = self._job(person, person.task)  # where the person goes by default
 
     def _build_zones(self, c: Component) -> None:
         self.zones[c.name] = self.sensors.add(
@@ -480,7 +484,11 @@ class World:
             person = self.people[name]
             if value != person.task:
                 person.task = str(value)
-                person.job = self._job(person, str(value))
+                job = self._job(person, str(value))
+                if person.unasked:  # doing work unasked: the new instruction comes after
+                    person.unasked[0] = job
+                else:
+                    person.job = job
 
     def read(self) -> dict[str, Value]:
         """Every measured signal as the world now is (stuck ones as they are stuck)."""
@@ -533,15 +541,96 @@ class World:
     def jam(self, belt: str, jammed: bool = True) -> None:
         self.belts[belt].jammed = jammed
 
-    def drop_tool(self, robot: str) -> str:
-        """The tool changer lets go of its tool wherever it is; the tool's name, or ''."""
-        arm = self.robots[robot]
-        if arm.tool is None:
-            return ""
-        name = arm.tool_name
-        let_go(self.space, arm.tool)
-        arm.tool, arm.tool_name = None, "none"
+    def drop_tool(self, name: str) -> str:
+        """A robot's tool changer lets go of its tool wherever it is (`name` a robot), or a
+        tool is knocked down, off the arm or off its stand (`name` a tool); what fell, or
+        ''."""
+        if name in self.robots:
+            arm = self.robots[name]
+            if arm.tool is None:
+                return ""
+            fallen = arm.tool_name
+            let_go(self.space, arm.tool)
+            arm.tool, arm.tool_name = None, "none"
+            return fallen
+        tool = self.tools[name]
+        robot = self._attached_to(tool)
+        if robot is not None:
+            return self.drop_tool(robot.name)
+        body = tool.body  # pushed off its stand: it lands on the floor beside it
+        floor = self.layout.floor if self.layout.floor is not None else self.layout.bounds[1]
+        (x, _), width, _ = self.stands[tool.stand]
+        body.position = (x + width, floor + tool.size[1] / 2 + 0.01)
+        body.velocity = (0.0, 0.0)
         return name
+
+    def by_hand(self, signal: str, value: Value) -> bool:
+        """A person makes a measured signal read `value` (a maintenance step: a tool hung
+        back on its stand, the frame put back on the rack, the AGV pushed, the robot
+        jogged); False where the world has no way to do that by hand."""
+        name, key = signal.split(".", 1)
+        if name in self.tools and (key, value) in (("docked", True), ("holding", False)):
+            tool = self.tools[name]
+            if key == "holding":
+                tool.close = False
+                return True
+            self._put_on_stand(tool, tool.stand)
+            return True
+        if name in self.tools and key == "at" and value in self.stands:
+            self._put_on_stand(self.tools[name], str(value))
+            return True
+        if name in self.tools and key == "running" and value is False:
+            self.tools[name].run = False
+            return True
+        if name in self.frames and key == "at" and value == "rack":
+            frame = self.frames[name]
+            for tool in self.tools.values():
+                if tool.held is not None and tool.held.body is frame.body:
+                    let_go(self.space, tool.held)
+                    tool.held = None
+            (x, y), _, _ = self.racks[self.frame_specs[name].values["rack"]]
+            frame.body.position = (x, y + 0.011 + frame.size[1] / 2)
+            frame.body.velocity, frame.body.angle = (0.0, 0.0), 0.0
+            return True
+        if name in self.agvs and key == "at" and value in ("station", "outside"):
+            agv = self.agvs[name]
+            agv.body.position = (agv.station if value == "station" else agv.outside, agv.body.position.y)
+            agv.drive = False
+            return True
+        if name in self.robots and key == "pose":
+            robot = self.robots[name]
+            robot.target = robot.pose = str(value)
+            robot.waypoints = self._route(robot, robot.poses[str(value)])
+            return True
+        if name in self.robots and key in ("locked", "tool") and value in (False, "none"):
+            self.drop_tool(name)
+            return True
+        if name in self.robots and key == "holding" and value is False:
+            robot = self.robots[name]
+            if robot.gripped is not None:
+                let_go(self.space, robot.gripped)
+                robot.gripped = None
+            return True
+        if name in self.people and key in ("at", "guiding"):
+            person = self.people[name]
+            person.guiding = False
+            if key == "at" and value in person.places:
+                person.job = Job(str(value), [])
+            return True
+        if name in self.cameras and key in ("found", "color") and value == "none":
+            camera = self.cameras[name]
+            camera.trigger, camera.found, camera.color = False, "none", "none"
+            return True
+        return False
+
+    def _put_on_stand(self, tool: Tool, stand: str) -> None:
+        robot = self._attached_to(tool)
+        if robot is not None:
+            self.drop_tool(robot.name)
+        (x, y), _, _ = self.stands[stand]
+        tool.body.position = (x, y + 0.011 + tool.size[1] / 2)
+        tool.body.velocity, tool.body.angle, tool.body.angular_velocity = (0.0, 0.0), 0.0, 0.0
+        tool.close = tool.run = False
 
     def freeze(self, thing: str, frozen: bool = True) -> None:
         """A device hangs: it stops where it is and ignores commands."""
@@ -559,9 +648,8 @@ class World:
 
     def block(self, person: str, robot: str, seconds: float) -> None:
         """`person` walks into `robot`'s way (where it goes next) and stays `seconds`."""
-        who, arm = self.people[person], self.robots[robot]
-        x = arm.poses[arm.target][0]
-        who.block_at = (x, who.body.position.y)
+        who = self.people[person]
+        who.block_robot = robot
         who.blocking = self.time + seconds
 
     def instructed(self, person: str, first: list[str]) -> None:
@@ -580,7 +668,10 @@ class World:
     def work(self, person: str, task: str) -> None:
         """`person` does `task`'s work without being asked (out of sequence)."""
         who = self.people[person]
-        who.unasked.append(task)
+        job = self._job(who, task)
+        if job is not None:
+            who.unasked.append(who.job)  # back to it afterwards
+            who.job = job
 
     # stepping ----------------------------------------------------------------------------
 
@@ -858,12 +949,11 @@ class World:
         if person.name in self.frozen:
             body.velocity = (0.0, 0.0)
             return
-        if person.blocking > self.time and person.block_at is not None:
-            goal: Point | None = person.block_at
+        if person.blocking > self.time and person.block_robot is not None:
+            arm = self.robots[person.block_robot]
+            goal: Point | None = (arm.poses[arm.target][0], body.position.y)
         else:
-            person.block_at = None
-            if person.job is None and person.unasked:
-                person.job = self._job(person, person.unasked.pop(0))
+            person.block_robot = None
             job = person.job
             goal = None if job is None or job.go is None else person.places[job.go]
             if person.guiding and (
@@ -884,7 +974,7 @@ class World:
                 if zone.sees() and abs(person.places[place][0] - body.position.x) < 0.4:
                     person.at = place
         job = person.job
-        if job is None or not standing or person.block_at is not None:
+        if job is None or not standing or person.block_robot is not None:
             return
         if job.go is not None and person.at != job.go:
             return
@@ -892,6 +982,8 @@ class World:
             job.steps.pop(0)
             job.progress = 0.0
         if not job.steps:
+            if person.unasked:  # the unasked work is done: back to the instruction
+                person.job = person.unasked.pop()
             return
         step = job.steps[0]
         if not self._can(person, step):
@@ -1111,7 +1203,7 @@ class World:
                     name,
                     Circle((x, y), person.shape.radius),
                     person.guiding,
-                    person.block_at is not None,
+                    person.block_robot is not None,
                     person.task,
                 )
             )

@@ -20,6 +20,7 @@ from seqplan.plant2d.faults import load_plant_faults_text
 from seqplan.plant2d.layout import Layout, load_layout
 from seqplan.runtime import events as ev
 from seqplan.runtime.clock import virtual_event_loop
+from seqplan.runtime.command_script import load_commands_text
 from seqplan.runtime.engine import Engine, Summary
 from seqplan.system import System
 from seqplan.tui.run import build_plant2d_engine
@@ -64,11 +65,20 @@ class Run:
 
 
 def run_cell(
-    path: Path, *, faults: str = "", until: float | None = 400.0, seed: int = 0
+    path: Path,
+    *,
+    faults: str = "",
+    commands: str = "",
+    until: float | None = 400.0,
+    seed: int = 0,
 ) -> Run:
+    """Run the example at `path` on its layout, with the fault script text `faults` and the
+    command script text `commands`, in virtual time."""
     model, layout = cell(path)
     script = load_plant_faults_text(faults, model, layout, "<faults>") if faults else None
     engine, plant = build_plant2d_engine(model, (), layout, script, seed=seed, virtual=True)
+    if commands:
+        load_commands_text(commands, model, "<commands>").attach(engine)
     recorded: list[ev.Event] = []
     system = System(model)
     current = dict(engine.runner.state)
