@@ -360,7 +360,7 @@ class _Reader(ScriptReader):
             where = self.key_at(node, name)
             if not isinstance(item, CommentedMap):
                 self.error(
-                    f"{path} is a mapping of {', '.join(SCHEMA[section])}",
+                    f"a mapping of {', '.join(SCHEMA[section])}",
                     self.value_at(node, name),
                     path,
                 )
@@ -382,7 +382,7 @@ class _Reader(ScriptReader):
                     values[str(item_key)] = value
             missing = [k for k in REQUIRED[section] if k not in item]
             if missing:
-                self.error(f"{path} needs {', '.join(missing)}", where, path)
+                self.error(f"needs {', '.join(missing)}", where, path)
                 continue
             found.append(Component(section, name, values, where))
         return found
@@ -553,8 +553,7 @@ class _Reader(ScriptReader):
                 ):
                     known = ", ".join(names.get(target, [])) or "none"
                     self.error(
-                        f"{c.section}.{c.name}.{key}: no {target[:-1]} '{c.values[key]}' "
-                        f"(the layout's: {known})",
+                        f"no {target[:-1]} '{c.values[key]}' (the layout's: {known})",
                         c.location,
                         f"{c.section}.{c.name}.{key}",
                     )
@@ -562,7 +561,8 @@ class _Reader(ScriptReader):
                 for stand in c.values.get(key, []) if c.section in ("tools", "cameras") else []:
                     if stand not in names.get("stands", []):
                         self.error(
-                            f"{c.section}.{c.name}.stands: no stand '{stand}'",
+                            f"no stand '{stand}' "
+                            f"(the layout's: {', '.join(names.get('stands', []))})",
                             c.location,
                             f"{c.section}.{c.name}.stands",
                         )
@@ -572,13 +572,13 @@ class _Reader(ScriptReader):
                 and c.values.get("home") not in c.values["poses"]
             ):
                 self.error(
-                    f"robots.{c.name}.home: '{c.values.get('home')}' is not one of its poses",
+                    f"'{c.values.get('home')}' is not one of its poses",
                     c.location,
                     f"robots.{c.name}.home",
                 )
             if c.section == "tools" and c.values.get("kind") not in TOOL_KINDS:
                 self.error(
-                    f"tools.{c.name}.kind is one of {', '.join(TOOL_KINDS)}",
+                    f"a tool's kind is one of {', '.join(TOOL_KINDS)}",
                     c.location,
                     f"tools.{c.name}.kind",
                 )
@@ -586,7 +586,8 @@ class _Reader(ScriptReader):
                 for task, work in (c.values["tasks"] or {}).items():
                     if "go" in work and work["go"] not in c.values["places"]:
                         self.error(
-                            f"operators.{c.name}.tasks.{task}.go: no place '{work['go']}'",
+                            f"no place '{work['go']}' "
+                            f"(its places: {', '.join(c.values['places'])})",
                             c.location,
                             f"operators.{c.name}.tasks.{task}",
                         )

@@ -594,7 +594,10 @@ class World:
             return True
         if name in self.agvs and key == "at" and value in ("station", "outside"):
             agv = self.agvs[name]
-            agv.body.position = (agv.station if value == "station" else agv.outside, agv.body.position.y)
+            agv.body.position = (
+                agv.station if value == "station" else agv.outside,
+                agv.body.position.y,
+            )
             agv.drive = False
             return True
         if name in self.robots and key == "pose":

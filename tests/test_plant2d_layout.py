@@ -15,7 +15,7 @@ import pytest
 from mutator import finding, mutate_text
 from plant2d_runs import ASSEMBLY, ROBOT, cell
 
-from seqplan import ModelErrors, load_model
+from seqplan import Model, ModelErrors, load_model
 from seqplan.errors import ModelError
 from seqplan.plant2d.drivers import Plant2D
 from seqplan.plant2d.faults import load_plant_faults_text
@@ -25,7 +25,7 @@ LAYOUT = ROBOT.with_name("conveyor_robot.plant2d.yaml").read_text(encoding="utf-
 
 
 @functools.cache
-def robot_model():  # type: ignore[no-untyped-def]
+def robot_model() -> Model:
     return load_model(ROBOT)
 
 
@@ -69,14 +69,19 @@ def test_a_binding_to_a_variable_the_model_lacks_names_it_where_it_stands() -> N
     (error,) = [e for e in found if "'conveyor.s3' is not one" in e.message]
     rest = [e for e in found if e is not error]
     assert error.location is not None and error.location.line == line_of(text, "conveyor.s3")
-    assert error.location.column == text.splitlines()[error.location.line - 1].index("conveyor.s3") + 1
+    assert (
+        error.location.column == text.splitlines()[error.location.line - 1].index("conveyor.s3") + 1
+    )
     assert any("not conveyor.s2" in e.message for e in rest)  # and the eye it no longer serves
 
 
 def test_a_pose_the_model_lacks_is_a_domain_mismatch_at_the_binding() -> None:
     text = LAYOUT.replace("bin: [2.5, 0.9]}", "tray: [2.5, 0.9]}")
     messages = [e.message for e in errors_of(text)]
-    assert "robot.target takes the values {home, conveyor, tray}; robot.ref is {home, conveyor, bin}" in messages
+    assert (
+        "robot.target takes the values {home, conveyor, tray}; robot.ref is {home, conveyor, bin}"
+        in messages
+    )
     assert any(m.startswith("robot.pose takes the values") for m in messages)
 
 
@@ -85,8 +90,14 @@ def test_a_measured_variable_bound_to_a_command_is_refused() -> None:
         "sees: conveyor.s1", "sees: conveyor.motor"
     )
     messages = [e.message for e in errors_of(text)]
-    assert "belt.motor commands the world: it serves a goal variable, and conveyor.s1 is measured" in messages
-    assert "eye_start.sees measures the world: it serves a measured variable, and conveyor.motor is goal" in messages
+    assert (
+        "belt.motor commands the world: it serves a goal variable, and conveyor.s1 is measured"
+        in messages
+    )
+    assert (
+        "eye_start.sees measures the world: it serves a measured variable, and "
+        "conveyor.motor is goal" in messages
+    )
 
 
 def test_what_a_served_resource_lacks_and_an_unserved_resource_are_named() -> None:
@@ -94,7 +105,10 @@ def test_what_a_served_resource_lacks_and_an_unserved_resource_are_named() -> No
     text = text[: text.index("cameras:")]
     messages = [e.message for e in errors_of(text)]
     assert "the layout serves resource robot but not robot.holding" in messages
-    assert "the layout serves no variable of resource camera (it needs camera.color, camera.snap)" in messages
+    assert (
+        "the layout serves no variable of resource camera (it needs camera.color, camera.snap)"
+        in messages
+    )
 
 
 def test_the_plant_checks_the_model_it_is_given_against_its_layout() -> None:
@@ -110,18 +124,29 @@ def test_the_plant_checks_the_model_it_is_given_against_its_layout() -> None:
 
 def test_a_fault_script_names_what_the_layout_has() -> None:
     model, layout = cell(ROBOT)
-    text = "faults:\n  - {at: 1s, lift: p9}\n  - {at: 2s, jam: belt, for: 1s, by: 2s}\n  - {at: 1s, drop: conveyor.arrive}\n"
+    text = (
+        "faults:\n  - {at: 1s, lift: p9}\n  - {at: 2s, jam: belt, for: 1s, by: 2s}\n"
+        "  - {at: 1s, drop: conveyor.arrive}\n"
+    )
     with pytest.raises(ModelErrors) as caught:
         load_plant_faults_text(text, model, layout, "f.yaml")
-    found = {(e.location.line, e.message.split(";")[0]) for e in caught.value if e.location and e.location.line}
+    found = {
+        (e.location.line, e.message.split(";")[0])
+        for e in caught.value
+        if e.location and e.location.line
+    }
     assert (2, "`lift:` names one of: p1") in found
     assert any(line == 3 and "unknown key 'by'" in message for line, message in found)
     assert any(line == 4 and "unknown key 'drop'" in message for line, message in found)
     script = load_plant_faults_text(
-        "faults:\n  - {when: conveyor.between, stick: {conveyor.s2: true}, for: 2s}\n", model, layout
+        "faults:\n  - {when: conveyor.between, stick: {conveyor.s2: true}, for: 2s}\n",
+        model,
+        layout,
     )
     (fault,) = script.faults
-    assert fault.action == "stick" and fault.values == {"conveyor.s2": True} and fault.seconds == 2.0
+    assert (
+        fault.action == "stick" and fault.values == {"conveyor.s2": True} and fault.seconds == 2.0
+    )
 
 
 FUZZ_CASES = int(os.environ.get("SEQPLAN_FUZZ_CASES", "150"))
@@ -147,7 +172,7 @@ def test_mutated_layouts_never_crash_and_every_error_is_located(tmp_path: Path) 
                 Plant2D(models[model_path], read())
             except ModelErrors:
                 pass
-            except Exception as error:  # noqa: BLE001 - any crash is the finding
+            except Exception as error:
                 found = f"the world crashed: {error!r}"
         if found is not None:
             case = tmp_path / f"case-{seed}.yaml"

@@ -24,7 +24,9 @@ def test_the_conveyor_robot_cell_delivers_its_product_into_the_bin() -> None:
     assert not run.violations
     assert not run.of(ev.EffectFailed) and not run.of(ev.Unexpected)
     # the belt carried it: about 1.65 m at 0.5 m/s before `move` completed
-    (moved,) = [e for e in run.of(ev.OperationChanged) if e.operation == "move" and e.after == "idle"]
+    (moved,) = [
+        e for e in run.of(ev.OperationChanged) if e.operation == "move" and e.after == "idle"
+    ]
     assert 3.0 < moved.at < 4.0
 
 
@@ -89,7 +91,18 @@ def test_the_scene_shows_every_body_sensor_and_zone_with_its_state() -> None:
     world = World(layout)
     scene = world.scene()
     kinds = {item.kind for item in scene.items}
-    assert {"agv", "engine", "frame", "rack", "stand", "tool", "arm", "camera", "operator", "zone"} <= kinds
+    assert {
+        "agv",
+        "engine",
+        "frame",
+        "rack",
+        "stand",
+        "tool",
+        "arm",
+        "camera",
+        "operator",
+        "zone",
+    } <= kinds
     assert scene.named("frame").label == "rack"
     assert not scene.named("robot").active  # nothing on the tool changer
     world.command("agv.dest", "station")
