@@ -73,6 +73,9 @@ class Plant2D:
         self._memory: Callable[[], Mapping[str, Value]] | None = None
         self._last_alive = -math.inf
         self._transitions = {t.name: t for t in model.all_transitions}
+        self.crashed: Exception | None = None
+        self.on_crash: Callable[[Exception], None] | None = None
+        """Told when stepping the world raised (a bug): the CLI stops the engine."""
 
     @property
     def resources(self) -> tuple[str, ...]:
@@ -151,6 +154,17 @@ class Plant2D:
             self._link = None
 
     def _frame(self) -> None:
+        """One frame (`_step`); a bug in the world stops the run instead of leaving every
+        resource silent (the loop's handler shows the traceback)."""
+        try:
+            self._step()
+        except Exception as error:
+            self.crashed = error
+            if self.on_crash is not None:
+                self.on_crash(error)
+            raise
+
+    def _step(self) -> None:
         """Step the world up to the loop's time, report what changed, fire faults, beat."""
         if self._link is None or self._loop is None:
             return

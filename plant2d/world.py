@@ -291,9 +291,11 @@ class World:
         self.walls.append(static_segment(self.space, c.values["from"], c.values["to"], 0.01))
 
     def _build_products(self, c: Component) -> None:
-        self.add_product(
-            c.name, c.values["at"], c.values["size"], c.get("color", "none"), c.get("mass", 1.0)
-        )
+        color = c.get("color", "none")
+        if color == "random":  # drawn from the run's seed, among what the cameras can tell
+            colors = [k for cam in self.layout.section("cameras") for k in cam.get("colors", [])]
+            color = self.random.choice(colors or ["red", "green"])
+        self.add_product(c.name, c.values["at"], c.values["size"], color, c.get("mass", 1.0))
 
     def add_product(
         self, name: str, at: Point, size: Point, color: str = "none", mass: float = 1.0
@@ -1143,6 +1145,7 @@ class World:
                     label=product.color,
                 )
             )
+        seen = self.read()
         for name, eye in self.eyes.items():
             fault = any(k.startswith(f"{name}.") for k in self.stuck)
             items.append(
@@ -1150,7 +1153,7 @@ class World:
                     "sensor",
                     name,
                     _rect_polygon(_bb(eye.shape)),
-                    bool(self.read()[f"{name}.sees"]),
+                    bool(seen[f"{name}.sees"]),
                     fault,
                 )
             )

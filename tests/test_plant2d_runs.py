@@ -5,8 +5,10 @@ run, event for event."""
 
 from __future__ import annotations
 
+import pytest
 from plant2d_runs import ASSEMBLY, ROBOT, cell, run_cell
 
+from seqplan.plant2d.layout import load_layout_text
 from seqplan.plant2d.world import World
 from seqplan.runtime import events as ev
 
@@ -116,3 +118,28 @@ def test_the_scene_shows_every_body_sensor_and_zone_with_its_state() -> None:
     assert cell_scene.named("eye_start").active and not cell_scene.named("eye_end").active
     assert cell_scene.named("p1").kind == "product" and cell_scene.named("p1").label == "red"
     assert cell_scene.bounds == robot_layout.bounds
+
+
+def test_a_random_colour_comes_from_the_seed() -> None:
+    model, _ = cell(ROBOT)
+    text = ROBOT.with_name("conveyor_robot.plant2d.yaml").read_text(encoding="utf-8")
+    layout = load_layout_text(text.replace("color: red", "color: random"), model)
+    colours = [World(layout, seed=seed).products["p1"].color for seed in range(12)]
+    assert colours == [World(layout, seed=seed).products["p1"].color for seed in range(12)]
+    assert set(colours) == {"red", "green"}  # the camera's colours, both drawn
+
+
+def test_a_bug_in_the_world_stops_the_run_instead_of_silencing_every_resource(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    def broken(self: World, count: int = 1) -> None:
+        if self.time > 1.0:
+            raise RuntimeError("boom")
+        self.steps += count
+        self.time = self.steps * self.dt
+
+    monkeypatch.setattr(World, "step", broken)
+    run = run_cell(ROBOT, until=30.0)
+    assert isinstance(run.plant.crashed, RuntimeError)
+    assert run.summary.end_reason.startswith("internal error in plant2d: RuntimeError('boom')")
+    assert run.summary.ended_at < 2.0

@@ -190,6 +190,7 @@ def build_plant2d_engine(
         journal=journal,
     )
     engine.bus.listen(plant.follow(lambda: engine.runner.state))
+    plant.on_crash = lambda error: engine.request_stop(f"internal error in plant2d: {error!r}")
     for name in names:
         engine.start_intention(name)
     return engine, plant
