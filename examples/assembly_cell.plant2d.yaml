@@ -73,6 +73,7 @@ operators:
     places: {away: [-1.0, 0.9], left: [1.9, 0.9], right: [4.2, 0.9]}
     speed: 1.2             # walking, m/s
     work: 2.0              # seconds per bolt by hand (placing bolts, filters: twice that)
+    jitter: 0.1            # each piece of work ± up to 10 %, from --seed
     task: operator.task
     at: operator.at
     guiding: operator.guiding

@@ -11,7 +11,7 @@ belts:
 walls:
   end_stop: {from: [1.92, 0.82], to: [1.92, 0.95]}     # keeps the product under the end eye
 products:
-  p1: {at: [0.2, 0.872], size: [0.12, 0.1], color: red}
+  p1: {at: [0.2, 0.872], size: [0.12, 0.1], color: random}   # red or green, from --seed
 eyes:
   eye_start: {at: [0.2, 0.85], size: [0.02, 0.04], sees: conveyor.s1}
   eye_end: {at: [1.84, 0.85], size: [0.02, 0.04], sees: conveyor.s2}

@@ -83,10 +83,11 @@ class Layout:
 
 # what each section's keys hold ----------------------------------------------------------
 
-POINT, SIZE, NUMBER, TEXT, POINTS, RECT, NAMES, FLAG, TASKS = (
+POINT, SIZE, NUMBER, FRACTION, TEXT, POINTS, RECT, NAMES, FLAG, TASKS = (
     "point",
     "size",
     "number",
+    "fraction",
     "text",
     "points",
     "rect",
@@ -205,6 +206,7 @@ SCHEMA: dict[str, dict[str, str | Signal]] = {
         "places": POINTS,
         "speed": NUMBER,
         "work": NUMBER,
+        "jitter": FRACTION,
         "task": Signal(True, _keys("tasks")),
         "at": Signal(False, _keys("places")),
         "guiding": SEEN_BOOL,
@@ -390,6 +392,16 @@ class _Reader(ScriptReader):
     def value(self, item: CommentedMap, key: str, kind: str, path: str) -> Any:
         if kind == NUMBER:
             return self.number(item, key, path, positive=True)
+        if kind == FRACTION:
+            value = item[key]
+            if isinstance(value, bool) or not isinstance(value, int | float) or not 0 <= value < 1:
+                self.error(
+                    f"`{key}:` is a fraction from 0 up to (not including) 1, like 0.1",
+                    self.value_at(item, key),
+                    path,
+                )
+                return None
+            return float(value)
         if kind == POINT:
             return self.point(item, key, path)
         if kind == SIZE:

@@ -205,6 +205,8 @@ class Job:
     go: str | None
     steps: list[str]
     progress: float = 0.0
+    takes: float | None = None
+    """How long the step under way takes (drawn from the seed when it starts)."""
 
 
 @dataclass
@@ -217,6 +219,8 @@ class Person:
     speed: float
     work: float
     tasks: dict[str, dict[str, object]]
+    jitter: float = 0.0
+    """Each piece of work takes its time × (1 ± up to this), drawn from the seed."""
     task: str = "none"
     at: str = "away"
     guiding: bool = False
@@ -438,6 +442,7 @@ class World:
             c.values["speed"],
             c.get("work", 2.0),
             dict(c.get("tasks") or {}),
+            c.get("jitter", 0.0),
             at=first,
         )
         person = self.people[c.name]
@@ -668,7 +673,7 @@ class World:
             rest = [s for s in job.steps if s not in wanted]
             head = [s for s in rest if not s.startswith("tighten:")]
             job.steps = head + wanted + [s for s in rest if s.startswith("tighten:")]
-            job.progress = 0.0
+            job.progress, job.takes = 0.0, None
 
     def work(self, person: str, task: str) -> None:
         """`person` does `task`'s work without being asked (out of sequence)."""
@@ -985,7 +990,7 @@ class World:
             return
         while job.steps and self._done(person, job.steps[0]):
             job.steps.pop(0)
-            job.progress = 0.0
+            job.progress, job.takes = 0.0, None
         if not job.steps:
             if person.unasked:  # the unasked work is done: back to the instruction
                 person.job = person.unasked.pop()
@@ -993,12 +998,15 @@ class World:
         step = job.steps[0]
         if not self._can(person, step):
             return
+        if job.takes is None:
+            spread = person.jitter * (2 * self.random.random() - 1)
+            job.takes = self._takes(person, step) * (1 + spread)
         job.progress += self.dt
-        if job.progress >= self._takes(person, step):
+        if job.progress >= job.takes:
             self._finish(person, step)
             if not step.startswith("guide:"):
                 job.steps.pop(0)
-            job.progress = 0.0
+            job.progress, job.takes = 0.0, None
 
     def _engine(self) -> Engine | None:
         for agv in self.agvs.values():

@@ -59,7 +59,7 @@ def test_a_stuck_end_eye_hides_the_arrival_until_it_works_again() -> None:
 
 
 def test_a_frozen_robot_stops_its_heartbeat_and_pick_waits_for_it() -> None:
-    run = run_cell(ROBOT, faults=faults('{when: "camera.color == red", freeze: robot, for: 8s}'))
+    run = run_cell(ROBOT, faults=faults('{when: "camera.color != none", freeze: robot, for: 8s}'))
     (gone, back) = availability(run, "robot")
     assert gone[1] is False and back[1] is True
     assert back[0] - gone[0] > 2.0

@@ -17,14 +17,19 @@ def test_the_conveyor_robot_cell_delivers_its_product_into_the_bin() -> None:
     run = run_cell(ROBOT)
     assert run.summary.ok, run.summary
     assert run.summary.completed_operations == {"move": 1, "scan": 1, "pick": 1, "place": 1}
-    assert run.final["product"] == "bin" and run.final["color"] == "red"
     world = run.plant.world
+    assert run.final["product"] == "bin"
+    assert run.final["color"] == world.products["p1"].color != "none"  # what the camera saw
     product = world.products["p1"].body.position
     assert 2.25 < product.x < 2.75 and product.y < 0.5, product  # inside the bin, physically
     assert world.bins["bin"].sees()
     assert world.robots["robot"].gripped is None
     assert not run.violations
-    assert not run.of(ev.EffectFailed) and not run.of(ev.Unexpected)
+    assert not run.of(ev.EffectFailed)
+    # the plan picks a colour (optimistically); a product of the other colour is the world
+    # taking the other variant, nothing else surprises the controller
+    surprises = {e.transition for e in run.of(ev.Unexpected)}
+    assert surprises <= {"camera.see_green", "op.scan.green", "camera.see_red", "op.scan.red"}
     # the belt carried it: about 1.65 m at 0.5 m/s before `move` completed
     (moved,) = [
         e for e in run.of(ev.OperationChanged) if e.operation == "move" and e.after == "idle"
@@ -63,7 +68,7 @@ def test_the_assembly_cell_assembles_the_engine_and_sends_it_away() -> None:
     assert world.people["operator"].at == "away"
 
 
-def test_the_same_seed_gives_the_same_run_and_the_world_the_same_bodies() -> None:
+def test_the_same_seed_gives_the_same_run_and_another_seed_another() -> None:
     first, second = run_cell(ASSEMBLY, until=30.0), run_cell(ASSEMBLY, until=30.0)
     assert first.trace() == second.trace()
     assert len(first.trace()) > 50
@@ -71,6 +76,8 @@ def test_the_same_seed_gives_the_same_run_and_the_world_the_same_bodies() -> Non
     assert a.steps == b.steps > 0
     assert a.robots["robot"].body.position == b.robots["robot"].body.position
     assert a.people["operator"].body.position == b.people["operator"].body.position
+    other = run_cell(ASSEMBLY, until=30.0, seed=1)  # the operator's pace comes from the seed
+    assert other.trace() != first.trace()
 
 
 def test_the_world_replays_exactly_and_the_seed_is_what_varies_it() -> None:
@@ -116,14 +123,15 @@ def test_the_scene_shows_every_body_sensor_and_zone_with_its_state() -> None:
     _, robot_layout = cell(ROBOT)
     cell_scene = World(robot_layout).scene()
     assert cell_scene.named("eye_start").active and not cell_scene.named("eye_end").active
-    assert cell_scene.named("p1").kind == "product" and cell_scene.named("p1").label == "red"
+    assert cell_scene.named("p1").kind == "product" and cell_scene.named("p1").label in ("red", "green")
     assert cell_scene.bounds == robot_layout.bounds
 
 
 def test_a_random_colour_comes_from_the_seed() -> None:
     model, _ = cell(ROBOT)
     text = ROBOT.with_name("conveyor_robot.plant2d.yaml").read_text(encoding="utf-8")
-    layout = load_layout_text(text.replace("color: red", "color: random"), model)
+    assert "color: random" in text
+    layout = load_layout_text(text, model)
     colours = [World(layout, seed=seed).products["p1"].color for seed in range(12)]
     assert colours == [World(layout, seed=seed).products["p1"].color for seed in range(12)]
     assert set(colours) == {"red", "green"}  # the camera's colours, both drawn
