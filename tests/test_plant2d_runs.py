@@ -123,7 +123,8 @@ def test_the_scene_shows_every_body_sensor_and_zone_with_its_state() -> None:
     _, robot_layout = cell(ROBOT)
     cell_scene = World(robot_layout).scene()
     assert cell_scene.named("eye_start").active and not cell_scene.named("eye_end").active
-    assert cell_scene.named("p1").kind == "product" and cell_scene.named("p1").label in ("red", "green")
+    product = cell_scene.named("p1")
+    assert product.kind == "product" and product.label in ("red", "green")
     assert cell_scene.bounds == robot_layout.bounds
 
 
