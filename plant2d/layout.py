@@ -83,7 +83,7 @@ class Layout:
 
 # what each section's keys hold ----------------------------------------------------------
 
-POINT, SIZE, NUMBER, FRACTION, TEXT, POINTS, RECT, NAMES, FLAG, TASKS = (
+POINT, SIZE, NUMBER, FRACTION, TEXT, POINTS, RECT, NAMES, TASKS = (
     "point",
     "size",
     "number",
@@ -92,7 +92,6 @@ POINT, SIZE, NUMBER, FRACTION, TEXT, POINTS, RECT, NAMES, FLAG, TASKS = (
     "points",
     "rect",
     "names",
-    "flag",
     "tasks",
 )
 
@@ -130,6 +129,8 @@ def _colors(values: Mapping[str, Any], names: Mapping[str, list[str]]) -> tuple[
     return ("none", *values.get("colors", []))
 
 
+BOLTS = tuple(f"b{k}" for k in range(1, 10))
+"""The names an engine's bolts may have: each is also the key of its signal."""
 GOAL_BOOL = Signal(True, _bool)
 SEEN_BOOL = Signal(False, _bool)
 
@@ -181,6 +182,7 @@ SCHEMA: dict[str, dict[str, str | Signal]] = {
         "y": NUMBER,
         "size": SIZE,
         "speed": NUMBER,
+        "accel": NUMBER,
         "drive": GOAL_BOOL,
         "dest": Signal(True, _fixed("outside", "station")),
         "at": Signal(False, _fixed("outside", "between", "station")),
@@ -192,12 +194,11 @@ SCHEMA: dict[str, dict[str, str | Signal]] = {
         "tighten": NUMBER,
         "bolts_in": SEEN_BOOL,
         "filters": SEEN_BOOL,
-        **{f"b{k}": Signal(False, _fixed("robot", "hand", "loose")) for k in range(1, 10)},
+        **{bolt: Signal(False, _fixed("robot", "hand", "loose")) for bolt in BOLTS},
     },
     "racks": {"at": POINT, "width": NUMBER},
     "frames": {
         "rack": TEXT,
-        "engine": TEXT,
         "size": SIZE,
         "at": Signal(False, _fixed("rack", "carried", "engine")),
     },
@@ -554,7 +555,6 @@ class _Reader(ScriptReader):
             ("tools", "stand"): "stands",
             ("engines", "agv"): "agvs",
             ("frames", "rack"): "racks",
-            ("frames", "engine"): "engines",
         }
         for c in components:
             for (section, key), target in refs.items():
@@ -594,6 +594,23 @@ class _Reader(ScriptReader):
                     c.location,
                     f"tools.{c.name}.kind",
                 )
+            for bolt in c.values.get("bolts", {}) if c.section == "engines" else ():
+                if bolt not in BOLTS:
+                    self.error(
+                        f"bolts are named {BOLTS[0]} to {BOLTS[-1]} (their signals' keys); "
+                        f"'{bolt}' is not",
+                        c.location,
+                        f"engines.{c.name}.bolts.{bolt}",
+                    )
+            bolts = {b for e in components if e.section == "engines" for b in e.get("bolts", {})}
+            for task, work in (c.values.get("tasks") or {}).items():
+                for bolt in work.get("tighten", []):
+                    if bolt not in bolts:
+                        self.error(f"no bolt '{bolt}' on an engine", c.location, f"{c.name}.{task}")
+                if "guide" in work and work["guide"] not in names.get("frames", []):
+                    self.error(
+                        f"no frame '{work['guide']}' to guide", c.location, f"{c.name}.{task}"
+                    )
             if c.section == "operators" and "tasks" in c.values and "places" in c.values:
                 for task, work in (c.values["tasks"] or {}).items():
                     if "go" in work and work["go"] not in c.values["places"]:

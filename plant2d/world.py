@@ -41,6 +41,8 @@ AT_POSE = 0.002
 """Metres from a pose at which the robot counts as there."""
 COUPLE = 0.3
 """Seconds the tool changer, the jaws and the spindle take to lock, close or spin up."""
+DOCKED = 0.005
+"""Metres from the end of its track at which the AGV counts as there (and docks exactly)."""
 CAMERA_TIME = 0.3
 """Seconds the camera takes for a picture."""
 
@@ -163,6 +165,7 @@ class Camera:
 class Engine:
     body: pymunk.Body
     shape: pymunk.Poly
+    size: Point
     zone: Sensor
     bolts: dict[str, Point]
     state: dict[str, str]
@@ -179,6 +182,7 @@ class Agv:
     outside: float
     station: float
     speed: float
+    accel: float
     size: Point
     drive: bool = False
     dest: str = "outside"
@@ -382,7 +386,14 @@ class World:
             self.space, (c.values["outside"], y), size, kind=0, body_type=pymunk.Body.KINEMATIC
         )
         self.agvs[c.name] = Agv(
-            c.name, body, shape, c.values["outside"], c.values["station"], c.values["speed"], size
+            c.name,
+            body,
+            shape,
+            c.values["outside"],
+            c.values["station"],
+            c.values["speed"],
+            c.get("accel", 0.8),
+            size,
         )
 
     def _build_engines(self, c: Component) -> None:
@@ -399,7 +410,7 @@ class World:
             f"{agv.name}_engine", body, (-w / 2, h / 2, w / 2, h / 2 + 0.05), (FRAME,)
         )
         bolts = dict(c.get("bolts") or {})
-        agv.engine = Engine(body, shape, zone, bolts, {b: "loose" for b in bolts})
+        agv.engine = Engine(body, shape, size, zone, bolts, {b: "loose" for b in bolts})
 
     def _build_frames(self, c: Component) -> None:
         self.frame_specs[c.name] = c
@@ -837,18 +848,27 @@ class World:
                         engine.state[bolt] = "robot"
 
     def _drive(self, agv: Agv) -> None:
+        """Toward its destination at up to `speed`, speeding up and braking at `accel` so
+        that it stops at the end of its track; a frozen AGV stands at once."""
         body = agv.body
         goal = agv.station if agv.dest == "station" else agv.outside
         dx = goal - body.position.x
-        if not agv.drive or agv.name in self.frozen or abs(dx) < 1e-6:
-            body.velocity = (0.0, 0.0)
-        elif abs(dx) <= agv.speed * self.dt:
-            body.velocity = (dx / self.dt, 0.0)
+        v = body.velocity.x
+        if agv.name in self.frozen:
+            v = 0.0
         else:
-            body.velocity = (math.copysign(agv.speed, dx), 0.0)
+            want = 0.0
+            if agv.drive and abs(dx) > 1e-6:
+                braking = max(0.02, math.sqrt(2 * agv.accel * abs(dx)))
+                want = math.copysign(min(agv.speed, braking), dx)
+            change = agv.accel * self.dt
+            v = want if abs(want - v) <= change else v + math.copysign(change, want - v)
+            if agv.drive and abs(dx) <= max(abs(v) * self.dt, DOCKED):
+                v = dx / self.dt  # the last bit: it docks exactly
+        body.velocity = (v, 0.0)
         if agv.engine is not None:
             engine = agv.engine
-            offset = agv.size[1] / 2 + (engine.shape.bb.top - engine.shape.bb.bottom) / 2
+            offset = agv.size[1] / 2 + engine.size[1] / 2
             engine.body.velocity = body.velocity
             engine.body.position = (body.position.x, body.position.y + offset)
 
@@ -865,9 +885,9 @@ class World:
             was = agv.at
             agv.at = (
                 "station"
-                if abs(x - agv.station) < 0.005
+                if abs(x - agv.station) < DOCKED
                 else "outside"
-                if abs(x - agv.outside) < 0.005
+                if abs(x - agv.outside) < DOCKED
                 else "between"
             )
             if agv.at == "station" and agv.engine is not None:

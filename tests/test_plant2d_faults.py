@@ -78,7 +78,7 @@ def test_a_disconnected_agv_stops_by_itself_and_goes_on_once_reconnected() -> No
     drivers = {d.resource: d for d in run.plant.drivers}
     assert drivers["agv"].lost_count == 2  # no heartbeat heard: drive := false; then the end
     assert drivers["camera"].lost_count == 1  # only at the end of the run
-    assert completed_at(run, "bring_engine") > 10.0  # nominally 5.5 s: it stood meanwhile
+    assert completed_at(run, "bring_engine") > 10.0  # nominally 6.6 s: it stood meanwhile
 
 
 def test_a_gripper_knocked_off_its_stand_is_suggested_back_and_hung_up_by_hand() -> None:

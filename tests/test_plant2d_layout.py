@@ -179,3 +179,18 @@ def test_mutated_layouts_never_crash_and_every_error_is_located(tmp_path: Path) 
             case.write_text(text, encoding="utf-8", errors="surrogatepass")
             failures.append(f"seed {seed} ({model_path.name}, saved as {case}):\n{found}")
     assert not failures, f"{len(failures)} of {FUZZ_CASES} cases failed\n" + "\n".join(failures[:5])
+
+
+def test_names_one_component_gives_of_another_must_exist() -> None:
+    model, _ = cell(ASSEMBLY)
+    text = ASSEMBLY.with_name("assembly_cell.plant2d.yaml").read_text(encoding="utf-8")
+    text = text.replace("stand: stand_a,", "stand: stand_c,").replace(
+        "tighten: [b4, b5, b6]", "tighten: [b4, b5, b7]"
+    )
+    with pytest.raises(ModelErrors) as caught:
+        load_layout_text(text, model, "cell.plant2d.yaml")
+    messages = {e.path: e.message for e in caught.value}
+    assert messages["tools.nutrunner.stand"] == (
+        "no stand 'stand_c' (the layout's: gstand, stand_a, stand_b)"
+    )
+    assert messages["operator.bolts_right"] == "no bolt 'b7' on an engine"
