@@ -119,3 +119,16 @@ def test_work_done_out_of_sequence_completes_its_operations_by_hand() -> None:
     # is taken as it is and its operation completes by hand, out of the planned order
     assert {"engine.b4", "op.tighten_b4.by_hand", "operator.at"} <= surprises
     assert all(run.final[f"engine.b{k}"] == "hand" for k in (4, 5, 6))
+
+
+def test_a_frozen_operator_is_waited_for_and_the_cell_still_finishes() -> None:
+    """Which bolts the robot takes meanwhile is the planner's choice (the nutrunner's
+    physics is tested on the world alone, in test_plant2d_runs.py)."""
+    frozen = faults('{when: "engine.bolts_in", freeze: operator, for: 12s}')
+    run = run_cell(ASSEMBLY, faults=frozen, until=None)
+    assert run.summary.ok, run.summary
+    (gone, back) = availability(run, "operator")
+    assert not gone[1] and back[1] and back[0] - gone[0] > 6.0
+    assert all(run.final[f"engine.b{k}"] in ("robot", "hand") for k in range(1, 7))
+    person = run.plant.world.people["operator"]
+    assert person.at == "away" and not person.guiding

@@ -152,3 +152,45 @@ def test_a_bug_in_the_world_stops_the_run_instead_of_silencing_every_resource(
     assert isinstance(run.plant.crashed, RuntimeError)
     assert run.summary.end_reason.startswith("internal error in plant2d: RuntimeError('boom')")
     assert run.summary.ended_at < 2.0
+
+
+def test_the_robot_takes_the_nutrunner_the_camera_found_and_torques_a_bolt() -> None:
+    """The world alone, commanded as the controller would: the camera finds the nutrunner
+    on stand A, the tool changer locks onto it, its tip goes onto bolt b4 of the docked
+    engine and the spindle torques it in `tighten` seconds (2 s); off its stand it is no
+    longer seen."""
+    _, layout = cell(ASSEMBLY)
+    world = World(layout)
+
+    def until(signal: str, value: object, seconds: float = 15.0) -> float:
+        for _ in range(int(seconds / world.dt)):
+            world.step()
+            if world.read()[signal] == value:
+                return world.time
+        raise AssertionError(f"{signal} never became {value} ({world.read()[signal]})")
+
+    world.command("agv.dest", "station")
+    world.command("agv.drive", True)
+    until("agv.at", "station")
+    world.command("agv.drive", False)
+    world.command("camera.trigger", True)
+    until("camera.found", "stand_a")
+    world.command("camera.trigger", False)
+    world.command("robot.target", "stand_a")
+    until("robot.pose", "stand_a")
+    world.command("robot.lock", True)
+    until("robot.tool", "nutrunner", 1.0)
+    assert world.read()["nutrunner.at"] == "robot"
+    engine = world.agvs["agv"].engine
+    assert engine is not None
+    engine.bolts_in = True  # the person placed them (their work is timed state)
+    world.command("robot.target", "b4")
+    until("robot.pose", "b4")
+    tip = world.tools["nutrunner"].tip
+    bolt = engine.body.local_to_world(engine.bolts["b4"])
+    assert tip.get_distance(bolt) < 0.03
+    world.command("nutrunner.run", True)
+    started = until("nutrunner.running", True, 1.0)
+    tightened = until("engine.b4", "robot", 5.0)
+    assert 1.9 < tightened - started < 2.2
+    assert world.read()["engine.b5"] == "loose"
