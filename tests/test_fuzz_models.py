@@ -23,7 +23,7 @@ from seqplan.backends.guards import extract_guards
 
 ROOT = Path(__file__).parent.parent
 CORPUS = [
-    *sorted((ROOT / "examples").glob("*.yaml")),
+    *sorted(p for p in (ROOT / "examples").glob("*.yaml") if not p.name.endswith(".plant2d.yaml")),
     ROOT / "tests" / "models" / "kitchen_sink.yaml",
     *(ROOT / "docs" / "examples" / n for n in ("conveyor_verify.yaml", "liveness.yaml")),
 ]

@@ -231,7 +231,11 @@ def test_show_warns_about_only_the_initial_state_and_an_impossible_goal() -> Non
 
 @pytest.mark.parametrize(
     "example",
-    sorted(p.relative_to(ROOT).as_posix() for p in ROOT.glob("examples/*.yaml")),
+    sorted(
+        p.relative_to(ROOT).as_posix()
+        for p in ROOT.glob("examples/*.yaml")
+        if not p.name.endswith(".plant2d.yaml")  # plant2d layouts, not models
+    ),
 )
 def test_the_examples_get_no_warning(example: str) -> None:
     assert warnings((ROOT / example).read_text()) == []
