@@ -544,7 +544,11 @@ def guards(model: str, as_json: bool) -> None:
     help="Start this intention (repeatable; default: the model's start: true ones).",
 )
 @click.option("--goal", metavar="EXPR", help="Run one ad-hoc intention for this goal.")
-@click.option("--faults", type=click.Path(dir_okay=False), help="A fault script (YAML).")
+@click.option(
+    "--faults",
+    type=click.Path(dir_okay=False),
+    help="A fault script (YAML): the discrete plant's, or plant2d's with --plant plant2d.",
+)
 @click.option(
     "--commands",
     type=click.Path(dir_okay=False),
