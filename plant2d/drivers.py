@@ -17,6 +17,7 @@ controller (`follow`), for the conditions of fault scripts.
 from __future__ import annotations
 
 import asyncio
+import functools
 import math
 from collections.abc import Callable, Mapping
 
@@ -68,10 +69,9 @@ class Plant2D:
         self._link: ControllerLink | None = None
         self._loop: asyncio.AbstractEventLoop | None = None
         self._t0 = 0.0
-        self._timer: asyncio.TimerHandle | None = None
+        self._timer: asyncio.Handle | None = None
         self._running = 0
         self._memory: Callable[[], Mapping[str, Value]] | None = None
-        self._last_alive = -math.inf
         self._transitions = {t.name: t for t in model.all_transitions}
         self.crashed: Exception | None = None
         self.on_crash: Callable[[Exception], None] | None = None
@@ -144,7 +144,7 @@ class Plant2D:
         for fault in self._waiting:
             if fault.at == 0.0:
                 self._fire(fault)
-        self._timer = self._loop.call_soon(self._frame)  # type: ignore[assignment]
+        self._timer = self._loop.call_soon(self._frame)
 
     def detach(self) -> None:
         self._running -= 1
@@ -239,7 +239,7 @@ class Plant2D:
             for name, value in fault.values.items():
                 signal = self.layout.by_variable[name].signal
                 world.stick(signal, value)
-                self._later(seconds, lambda s=signal: world.stick(s, None))  # type: ignore[misc]
+                self._later(seconds, functools.partial(world.stick, signal, None))
         elif fault.action == "block":
             person = next(iter(world.people))
             world.block(person, target, seconds if seconds is not None else 1e9)

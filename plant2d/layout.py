@@ -69,13 +69,6 @@ class Layout:
     def section(self, name: str) -> list[Component]:
         return [c for c in self.components if c.section == name]
 
-    def variable(self, signal: str) -> str | None:
-        """The model variable `signal` serves, if any."""
-        for binding in self.bindings:
-            if binding.signal == signal:
-                return binding.variable
-        return None
-
     @property
     def resources(self) -> frozenset[str]:
         return frozenset(b.variable.split(".", 1)[0] for b in self.bindings)
