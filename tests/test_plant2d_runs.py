@@ -194,3 +194,31 @@ def test_the_robot_takes_the_nutrunner_the_camera_found_and_torques_a_bolt() -> 
     tightened = until("engine.b4", "robot", 5.0)
     assert 1.9 < tightened - started < 2.2
     assert world.read()["engine.b5"] == "loose"
+
+
+def test_a_tool_hangs_on_the_arm_and_falls_when_let_go_away_from_its_stand() -> None:
+    _, layout = cell(ASSEMBLY)
+    world = World(layout)
+
+    def run(seconds: float) -> None:
+        world.step(int(seconds / world.dt))
+
+    world.command("robot.target", "gstand")
+    run(3.0)
+    world.command("robot.lock", True)
+    run(0.5)
+    assert world.read()["robot.tool"] == "gripper" and not world.read()["gripper.docked"]
+    world.command("robot.target", "home")
+    run(3.0)
+    gripper = world.tools["gripper"].body
+    flange = world.robots["robot"].flange
+    assert world.read()["robot.pose"] == "home"
+    assert abs(gripper.position.x - flange.x) < 0.01  # it hangs under the flange
+    assert abs(flange.y - gripper.position.y - 0.075) < 0.01
+    world.command("robot.lock", False)  # let go over the AGV's track, not on a stand
+    run(2.0)
+    values = world.read()
+    assert values["robot.tool"] == "none" and values["robot.locked"] is False
+    assert values["gripper.docked"] is False
+    assert gripper.position.y < 1.0  # it fell (from 2.2 m)
+    assert world.drop_tool("robot") == ""  # nothing left to drop
