@@ -271,6 +271,8 @@ class _Reader(ScriptReader):
                 "a plant2d layout is a mapping of sections (world, belts, robots, ...)", start, ""
             )
             return Layout(self.file)
+        if not self.names_only(root, ""):
+            return Layout(self.file)
         world: dict[str, Any] = {}
         components: list[Component] = []
         for key in root:
@@ -301,6 +303,23 @@ class _Reader(ScriptReader):
             bindings=tuple(bindings),
             by_variable={b.variable: b for b in bindings},
         )
+
+    def names_only(self, node: Any, path: str) -> bool:
+        """Every key of every mapping is a name (`1:`, `null:` or `[a]:` are mistakes, and
+        the rest of the reader indexes by name)."""
+        clean = True
+        if isinstance(node, CommentedMap):
+            for key in node:
+                if not isinstance(key, str):
+                    where = self.at(node.lc.line, node.lc.col)
+                    self.error(f"a key is a name, not {key!r}", where, path)
+                    clean = False
+                else:
+                    clean = self.names_only(node[key], f"{path}.{key}".lstrip(".")) and clean
+        elif isinstance(node, CommentedSeq):
+            for index, item in enumerate(node):
+                clean = self.names_only(item, f"{path}[{index}]") and clean
+        return clean
 
     def world(self, root: CommentedMap) -> dict[str, Any]:
         node = root["world"]

@@ -194,3 +194,10 @@ def test_names_one_component_gives_of_another_must_exist() -> None:
         "no stand 'stand_c' (the layout's: gstand, stand_a, stand_b)"
     )
     assert messages["operator.bolts_right"] == "no bolt 'b7' on an engine"
+
+
+def test_a_key_that_is_not_a_name_is_located_at_its_mapping() -> None:
+    text = LAYOUT.replace("    poses: {home:", "    poses: {null: [1, 1], home:")
+    (error,) = errors_of(text)
+    assert error.message == "a key is a name, not None"
+    assert error.location is not None and error.location.line == line_of(text, "poses: {null")
