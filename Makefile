@@ -63,15 +63,16 @@ typecheck: setup
 test: lint typecheck
 	$(BIN)/pytest
 
-# The fuzz tests of model files, of fault and command scripts and of plant2d layouts, with
-# many more cases than `make test` runs (300, 400 and 150); FUZZ_CASES (each) and FUZZ_SEED choose how many and which
+# The fuzz tests of model files, of fault and command scripts and of plant2d layouts and
+# fault scripts, with many more cases than `make test` runs (300, 400, 150 and 150); FUZZ_CASES (each) and FUZZ_SEED choose how many and which
 # sequence.
 FUZZ_CASES ?= 5000
 FUZZ_SEED ?= 1
 fuzz: setup
 	SEQPLAN_FUZZ_CASES=$(FUZZ_CASES) SEQPLAN_FUZZ_SEED=$(FUZZ_SEED) \
 		$(BIN)/pytest -q -p no:cacheprovider tests/test_fuzz_models.py tests/test_fuzz_scripts.py \
-		"tests/test_plant2d_layout.py::test_mutated_layouts_never_crash_and_every_error_is_located"
+		"tests/test_plant2d_layout.py::test_mutated_layouts_never_crash_and_every_error_is_located" \
+		"tests/test_plant2d_layout.py::test_mutated_plant_fault_scripts_never_crash_and_every_error_is_located"
 
 demo: setup
 	bash scripts/demo.sh

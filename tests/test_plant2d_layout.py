@@ -201,3 +201,45 @@ def test_a_key_that_is_not_a_name_is_located_at_its_mapping() -> None:
     (error,) = errors_of(text)
     assert error.message == "a key is a name, not None"
     assert error.location is not None and error.location.line == line_of(text, "poses: {null")
+
+
+PLANT_FAULTS = {
+    ROBOT: (
+        "faults:\n"
+        '  - {when: "conveyor.between", lift: p1}\n'
+        "  - {at: 2s, jam: belt, for: 3s}\n"
+        "  - {at: 1s, stick: {conveyor.s2: false}, for: 10s}\n"
+        "  - {at: 3s, disconnect: camera, for: 6s}\n"
+        "  - {at: 5s, freeze: robot}\n"
+        "  - {at: 0s, drop_tool: robot}\n"
+    ),
+    ASSEMBLY: (
+        "faults:\n"
+        '  - {when: "frame.at == carried", drop_tool: robot}\n'
+        "  - {at: 1s, drop_tool: gripper}\n"
+        '  - {when: "robot.moving", block: robot, for: 8s}\n'
+        '  - {when: "engine.bolts_in", work: bolts_right}\n'
+    ),
+}
+"""Every action of a plant2d fault script, on the two example cells."""
+
+
+def test_mutated_plant_fault_scripts_never_crash_and_every_error_is_located(
+    tmp_path: Path,
+) -> None:
+    for path, text in PLANT_FAULTS.items():  # the corpus reads cleanly
+        load_plant_faults_text(text, *cell(path), "f.yaml")
+    failures: list[str] = []
+    for seed in range(FUZZ_SEED * 1_000_000, FUZZ_SEED * 1_000_000 + FUZZ_CASES):
+        rng = random.Random(seed)
+        path = rng.choice(sorted(PLANT_FAULTS))
+        text = mutate_text(rng, PLANT_FAULTS[path])
+        model, layout = cell(path)
+        found = finding(
+            functools.partial(load_plant_faults_text, text, model, layout, "fuzz.yaml"), 5.0
+        )
+        if found is not None:
+            case = tmp_path / f"faults-{seed}.yaml"
+            case.write_text(text, encoding="utf-8", errors="surrogatepass")
+            failures.append(f"seed {seed} ({path.name}, saved as {case}):\n{found}")
+    assert not failures, f"{len(failures)} of {FUZZ_CASES} cases failed\n" + "\n".join(failures[:5])
