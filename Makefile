@@ -64,8 +64,8 @@ test: lint typecheck
 	$(BIN)/pytest
 
 # The fuzz tests of model files, of fault and command scripts and of plant2d layouts and
-# fault scripts, with many more cases than `make test` runs (300, 400, 150 and 150); FUZZ_CASES (each) and FUZZ_SEED choose how many and which
-# sequence.
+# fault scripts, with many more cases than `make test` runs (300, 400, 150 and 150);
+# FUZZ_CASES (each) and FUZZ_SEED choose how many and which sequence.
 FUZZ_CASES ?= 5000
 FUZZ_SEED ?= 1
 fuzz: setup
