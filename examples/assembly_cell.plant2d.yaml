@@ -85,4 +85,4 @@ operators:
       bolts_right: {go: right, tighten: [b4, b5, b6]}
       mount_filters: {go: right, filters: true}
 zones:
-  cell: {rect: [2.3, 0.0, 3.7, 2.6]}    # the robot's work space over the engine
+  station: {rect: [1.5, 0.0, 4.5, 2.6]}   # the safety zone round the engine: the operator works in it

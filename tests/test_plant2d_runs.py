@@ -114,10 +114,13 @@ def test_the_scene_shows_every_body_sensor_and_zone_with_its_state() -> None:
     } <= kinds
     assert scene.named("frame").label == "rack"
     assert not scene.named("robot").active  # nothing on the tool changer
+    assert not scene.named("station").active  # nobody in the safety zone yet
     world.command("agv.dest", "station")
     world.command("agv.drive", True)
-    world.step(120)
+    world.command("operator.task", "lift")  # the person walks to the left of the engine
+    world.step(480)
     moved = world.scene()
+    assert moved.named("station").active and moved.named("operator").label == "lift"
     assert moved.named("agv").active
     assert moved.named("agv").shape != scene.named("agv").shape
     _, robot_layout = cell(ROBOT)
