@@ -271,6 +271,8 @@ class ResourceDriver:
         self._last_alive = -math.inf
         self.cut_off = False
         """No heartbeat, no readings, no goals (a frozen or disconnected resource)."""
+        self.frozen = False
+        """Cut off because the device hangs (not only its cable)."""
         self.stopped_by_controller = False
         self.lost_count = 0
         """How often it took its controller-lost values (for tests)."""
@@ -322,12 +324,13 @@ class ResourceDriver:
     def cut(self, *, physical: bool) -> None:
         """Freeze (the device hangs where it is) or disconnect (its cable is cut)."""
         self.cut_off = True
+        self.frozen = physical
         if physical:
             self.plant.freeze_components(self.resource, True)
 
     def mend(self) -> None:
         """Back: everything it measures is reported again, and it says it is alive."""
-        self.cut_off = False
+        self.cut_off = self.frozen = False
         self.plant.freeze_components(self.resource, False)
         if self._link is not None:
             values = self.plant.values(self.resource)
@@ -340,7 +343,5 @@ class ResourceDriver:
         """The resource takes its controller-lost goal values by itself."""
         self._lost_applied = True
         self.lost_count += 1
-        if self._lost:
-            frozen = self.resource in self.plant.world.frozen
-            if not frozen:
-                self.plant.command(self._lost)
+        if self._lost and not self.frozen:  # a hung device does nothing by itself
+            self.plant.command(self._lost)
