@@ -9,7 +9,8 @@ a free action an existential choice. Symbolic throughout: no state is enumerated
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
+from functools import cached_property
 from typing import Any
 
 from dd import cudd
@@ -35,9 +36,28 @@ class Encoding:
             self.bits[name] = [f"v{index}_{k}" for k in range(width)]
             self.spare[name] = [f"w{index}_{k}" for k in range(width)]
             self.bdd.declare(*self.bits[name], *self.spare[name])
-        self.valid = self.bdd.true
-        for name in self.domains:
-            self.valid &= self._valid(name, self.bits[name])
+        self._valid_of = {name: self._valid(name, self.bits[name]) for name in self.domains}
+        self.valid = self.valid_of(self.domains)
+
+    def valid_of(self, names: Iterable[str]) -> Function:
+        """The states where the variables `names` hold codes of values of their domains."""
+        return bdd_and(self.bdd, (self._valid_of[name] for name in names))
+
+    def holds(self, u: Function, state: Mapping[str, Value]) -> bool:
+        """Whether the state (every variable given) lies in `u`."""
+        assignment = {}
+        for name, value in state.items():
+            if isinstance(self.domains[name], BoolDomain):
+                assignment[self.bits[name][0]] = bool(value)
+            else:
+                code = self.code(name, value)
+                assignment.update((b, bool(code >> k & 1)) for k, b in enumerate(self.bits[name]))
+        return bool(self.bdd.let(assignment, u) == self.bdd.true)
+
+    @cached_property
+    def owner(self) -> dict[str, str]:
+        """The variable each bit encodes."""
+        return {bit: name for name, bits in self.bits.items() for bit in bits}
 
     def code(self, name: str, value: Value) -> int:
         return self.domains[name].index(value)  # constant time: called once per value
@@ -188,7 +208,22 @@ class Encoding:
 
 
 def bdd_or(bdd: Any, items: Iterable[Function]) -> Function:
-    u = bdd.false
-    for item in items:
-        u |= item
-    return u
+    """The disjunction, combined in pairs: a left fold over functions of the variables in
+    declaration order rebuilds the growing result at every step (quadratic)."""
+    return _balanced(list(items), bdd.false, lambda a, b: a | b)
+
+
+def bdd_and(bdd: Any, items: Iterable[Function]) -> Function:
+    """The conjunction, combined in pairs (see `bdd_or`)."""
+    return _balanced(list(items), bdd.true, lambda a, b: a & b)
+
+
+def _balanced(items: list[Function], empty: Function, op: Any) -> Function:
+    if not items:
+        return empty
+    while len(items) > 1:
+        paired = [op(items[k], items[k + 1]) for k in range(0, len(items) - 1, 2)]
+        if len(items) % 2:
+            paired.append(items[-1])
+        items = paired
+    return items[0]

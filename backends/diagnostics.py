@@ -12,8 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 
-from seqplan.backends.bdd import Encoding, Function, bdd_or
-from seqplan.backends.guards import _holds
+from seqplan.backends.bdd import Encoding, Function, bdd_and, bdd_or
 from seqplan.errors import Location, ModelError
 from seqplan.model import Model, Transition, TransitionKind
 from seqplan.system import System
@@ -22,9 +21,7 @@ from seqplan.system import System
 def model_warnings(model: Model, guarded: Model) -> list[ModelError]:
     """The warnings for a model (`guarded`: with its extracted guards), in file order."""
     enc = Encoding(model)
-    allowed = enc.valid
-    for spec in model.all_specs:
-        allowed &= enc.pred(spec.predicate)
+    allowed = enc.valid & bdd_and(enc.bdd, (enc.pred(s.predicate) for s in model.all_specs))
     found = [*_livelock(model, enc, allowed), *_frozen_start(model, guarded, enc, allowed)]
     found += _impossible_goals(model, enc, allowed)
     return sorted(found, key=_order)
@@ -63,7 +60,7 @@ def _livelock(model: Model, enc: Encoding, allowed: Function) -> Iterator[ModelE
         if grown == reach:
             break
         reach = grown
-    if not _holds(enc, reach, model.initial_state()):
+    if not enc.holds(reach, model.initial_state()):
         return
     names = [
         t for t in automatic if fires[t.name] & looping & enc.after(t, looping) != enc.bdd.false
@@ -84,9 +81,7 @@ def _frozen_start(
     if not model.all_specs:
         return
     first = model.all_specs[0].location
-    names = [b for bits in enc.bits.values() for b in bits]
-    some = enc.bdd.pick_iter(allowed, care_vars=names)
-    if len(list(zip(range(2), some, strict=False))) == 1:
+    if _one_state(enc, allowed):
         yield ModelError(
             "warning: the specifications allow only the initial state: nothing may ever change",
             first,
@@ -95,13 +90,27 @@ def _frozen_start(
     start = model.initial_state()
     everything = System(model, spontaneous=True)
     wanted = [t for t in everything.transitions if everything.enabled(t, start)]
-    if wanted and not list(System(guarded, spontaneous=True).moves(start)):
+    if wanted and next(System(guarded, spontaneous=True).moves(start), None) is None:
         listed = ", ".join(t.name for t in wanted)
         yield ModelError(
             f"warning: the specifications forbid every move from the initial state ({listed}"
             " would lead into a violation, or where the world could reach one)",
             first,
         )
+
+
+def _one_state(enc: Encoding, u: Function) -> bool:
+    """Whether `u` holds in exactly one state: one path to `true`, fixing every state bit."""
+    bdd, fixed = enc.bdd, 0
+    while u != bdd.true:
+        if u == bdd.false:
+            return False
+        low, high = bdd.let({u.var: bdd.false}, u), bdd.let({u.var: bdd.true}, u)
+        if low != bdd.false and high != bdd.false:
+            return False
+        u = high if low == bdd.false else low
+        fixed += 1
+    return fixed == sum(len(bits) for bits in enc.bits.values())
 
 
 def _impossible_goals(model: Model, enc: Encoding, allowed: Function) -> Iterator[ModelError]:

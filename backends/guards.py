@@ -14,17 +14,17 @@ from __future__ import annotations
 
 import time
 from collections import deque
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
-from seqplan.backends.bdd import Encoding, Function, bdd_or
+from seqplan.backends.bdd import Encoding, Function, bdd_and, bdd_or
 from seqplan.domains import BoolDomain, Domain, RangeDomain, Value, format_value
 from seqplan.errors import ModelErrors
 from seqplan.expr import TRUE, Binary, Const, Expr, Not, Var, variables_of
 from seqplan.model import Model, Spec, Transition, TransitionKind, VarKind
 from seqplan.semantics import holds
-from seqplan.system import System
+from seqplan.system import System, reads_of
 
 _UNCONTROLLABLE = (TransitionKind.AUTOMATIC, TransitionKind.EFFECT)
 MINIMIZE_UP_TO = 64
@@ -78,7 +78,13 @@ def guarded(model: Model) -> Model:
 
 def extract_guards(model: Model) -> Supervisor:
     """Synthesize the supervisor; a forbidden initial state, a specification no controller can
-    protect, or specifications that forbid every state are `ModelErrors` with a witness."""
+    protect, or specifications that forbid every state are `ModelErrors` with a witness.
+
+    The forbidden set is computed per group of specifications that share variables, directly
+    or through the uncontrollable transitions that connect them: no uncontrollable transition
+    crosses from one group into another, so the least fixed point is the union of the groups'
+    own ones, and each controlled transition needs only the groups it writes into. Work then
+    grows with the groups, not with the product of the model's parts."""
     started = time.monotonic()
     enc = Encoding(model)
     uncontrollable = [
@@ -86,39 +92,134 @@ def extract_guards(model: Model) -> Supervisor:
         for t in (*model.all_transitions, *(t for op in model.operations for t in op.transitions()))
         if t.kind in _UNCONTROLLABLE
     ]
-    enabled = {t.name: enc.enabled(t) & enc.valid for t in uncontrollable}
-    bad = _fixed_point(enc, uncontrollable, enabled, _violations(enc, model.all_specs))
+    writers: dict[str, list[Transition]] = {}
+    for t in uncontrollable:
+        for name in t.writes:
+            writers.setdefault(name, []).append(t)
+    groups = [
+        _Group.of(enc, specs, names, writers)
+        for specs, names in _spec_groups(model, uncontrollable)
+    ]
+    bad = bdd_or(enc.bdd, (g.bad for g in groups)) & enc.valid
     _check_initial(model, enc, bad)
-    good = enc.valid & ~bad
-    order = _literal_order(model)
+    rank = {name: i for i, name in enumerate(_literal_order(model))}
+    spec_rank = {s.name: i for i, s in enumerate(model.all_specs)}
+    group_of = {name: g for g in groups for name in g.variables}
     controlled = [t for t in model.all_transitions if t.kind is TransitionKind.CONTROLLED]
-    per_spec: dict[str, Function] = {}
     guards = []
     for t in controlled:
-        care = enc.valid & enc.enabled(t) & enc.changes(t) & ~bad
-        allowed = enc.after(t, good)
+        touched = list({id(group_of[x]): group_of[x] for x in t.writes if x in group_of}.values())
+        near = bdd_or(enc.bdd, (g.bad for g in touched))
+        valid = enc.valid_of(reads_of(t).union(*(g.variables for g in touched)))
+        care = valid & enc.enabled(t) & enc.changes(t) & ~near
+        allowed = enc.after(t, valid & ~near)
         if care & ~allowed == enc.bdd.false:
             guards.append(ExtractedGuard(t.name, t.guard, TRUE))
             continue
-        extra = readable(enc, allowed, order, care)
+        extra = readable(enc, allowed, rank, care)
         assert enc.pred(extra) & care == allowed & care, t.name
-        causes = []
-        for spec in model.all_specs:
-            if spec.name not in per_spec:
-                own = _violations(enc, (spec,))
-                per_spec[spec.name] = _fixed_point(enc, uncontrollable, enabled, own)
-            if care & ~enc.after(t, enc.valid & ~per_spec[spec.name]) != enc.bdd.false:
-                causes.append(spec.name)
+        causes = [
+            spec.name
+            for g in touched
+            for spec in g.specs
+            if care & ~enc.after(t, valid & ~g.bad_of(spec)) != enc.bdd.false
+        ]
+        causes.sort(key=spec_rank.__getitem__)
         guards.append(ExtractedGuard(t.name, t.guard, extra, tuple(causes)))
-    forbidden = readable(enc, bad, order)
+    forbidden = _disjunction([readable(enc, g.bad, rank, g.valid) for g in groups])
     return Supervisor(model, forbidden, tuple(guards), time.monotonic() - started)
 
 
-def _violations(enc: Encoding, specs: Sequence[Spec]) -> Function:
+def _spec_groups(
+    model: Model, uncontrollable: Sequence[Transition]
+) -> list[tuple[list[Spec], frozenset[str]]]:
+    """The specifications in groups that no uncontrollable transition connects (union-find
+    over variables: a specification joins what it reads, a transition what it touches)."""
+    parent: dict[str, str] = {}
+
+    def root(x: str) -> str:
+        parent.setdefault(x, x)
+        while parent[x] != x:
+            parent[x] = parent[parent[x]]
+            x = parent[x]
+        return x
+
+    def join(names: frozenset[str]) -> None:
+        first, *rest = names or (None,)
+        if first is None:
+            return
+        for other in rest:
+            parent[root(other)] = root(first)
+        root(first)
+
+    for spec in model.all_specs:
+        join(variables_of(spec.predicate))
+    for t in uncontrollable:
+        join(reads_of(t))
+    members: dict[str, set[str]] = {}
+    for name in parent:
+        members.setdefault(root(name), set()).add(name)
+    groups: dict[str, list[Spec]] = {}
+    constant: list[Spec] = []  # a specification that reads nothing (`false`) is its own group
+    for spec in model.all_specs:
+        names = variables_of(spec.predicate)
+        if names:
+            groups.setdefault(root(next(iter(names))), []).append(spec)
+        else:
+            constant.append(spec)
+    found = [(specs, frozenset(members[key])) for key, specs in groups.items()]
+    return found + [([spec], frozenset()) for spec in constant]
+
+
+class _Group:
+    """Specifications with the forbidden states they need, over their own variables only."""
+
+    def __init__(
+        self,
+        enc: Encoding,
+        specs: Sequence[Spec],
+        moves: Sequence[Transition],
+        enabled: dict[str, Function],
+        valid: Function,
+        variables: frozenset[str],
+    ) -> None:
+        self.enc = enc
+        self.specs = tuple(specs)
+        self.moves = moves
+        self.enabled = enabled
+        self.valid = valid
+        self.variables = variables
+        self.bad = _fixed_point(enc, moves, enabled, _violations(enc, specs, valid))
+        self._own: dict[str, Function] = {}
+
+    @classmethod
+    def of(
+        cls,
+        enc: Encoding,
+        specs: Sequence[Spec],
+        variables: frozenset[str],
+        writers: Mapping[str, Sequence[Transition]],
+    ) -> _Group:
+        """`writers`: the uncontrollable transitions that write each variable."""
+        into = {id(t): t for name in variables for t in writers.get(name, ())}
+        moves = sorted(into.values(), key=lambda t: t.name)
+        valid = enc.valid_of(variables)
+        enabled = {t.name: enc.enabled(t) & valid for t in moves}
+        return cls(enc, specs, moves, enabled, valid, variables)
+
+    def bad_of(self, spec: Spec) -> Function:
+        """The states one specification alone forbids (to name the causes of a guard)."""
+        if spec.name not in self._own:
+            own = _violations(self.enc, (spec,), self.valid)
+            self._own[spec.name] = _fixed_point(self.enc, self.moves, self.enabled, own)
+        return self._own[spec.name]
+
+
+def _violations(enc: Encoding, specs: Sequence[Spec], valid: Function) -> Function:
     ok = enc.bdd.true
     for spec in specs:
         ok &= enc.pred(spec.predicate)
-    return enc.valid & ~ok
+    return valid & ~ok
 
 
 def _fixed_point(
@@ -142,7 +243,7 @@ def _fixed_point(
 
 def _check_initial(model: Model, enc: Encoding, bad: Function) -> None:
     state = model.initial_state()
-    if not _holds(enc, bad, state):
+    if not enc.holds(bad, state):
         return
     if enc.valid & ~bad == enc.bdd.false:
         listed = ", ".join(s.name for s in model.all_specs)
@@ -185,13 +286,6 @@ def _witness(model: Model, start: dict[str, Value]) -> tuple[list[str], dict[str
     raise AssertionError("a forbidden state with no path into a violation")
 
 
-def _holds(enc: Encoding, u: Function, state: dict[str, Value]) -> bool:
-    point = enc.bdd.true
-    for name, value in state.items():
-        point &= enc.equals(name, value)
-    return bool(point & u != enc.bdd.false)
-
-
 def _spec_path(spec: Spec) -> str:
     local = spec.name.rsplit(".", 1)[-1]
     return f"resources.{spec.resource}.specs.{local}" if spec.resource else f"specs.{spec.name}"
@@ -208,29 +302,27 @@ def _literal_order(model: Model) -> list[str]:
 
 
 def readable(
-    enc: Encoding, u: Function, order: Sequence[str], care: Function | None = None
+    enc: Encoding,
+    u: Function,
+    rank: Mapping[str, int],
+    care: Function | None = None,
 ) -> Expr:
     """A BDD as a sum of products of literals over model variables (never bits or `ite`),
     equal to `u` wherever `care` holds. The products come from Minato and Morreale's
     irredundant sum of products between `u && care` and `u || !care`; each is then widened as
     far as the don't-cares allow and the redundant ones dropped (Espresso's two moves)."""
     care = enc.valid if care is None else care
-    owner = {bit: name for name, bits in enc.bits.items() for bit in bits}
     cubes = _isop(enc, u & care, u | ~care, {})
-    found = [t for t in (_term_of_cube(enc, cube, owner) for cube in cubes) if t is not None]
+    found = [t for t in (_term_of_cube(enc, cube, enc.owner) for cube in cubes) if t is not None]
     # already irredundant; widening pays for guards, not for a forbidden set of hundreds
     terms = _minimize(enc, found, u, care) if len(found) <= MINIMIZE_UP_TO else found
     if not terms:
         return Const(False)
-    rank = {name: i for i, name in enumerate(order)}
     exprs = []
     for term in terms:
         literals = sorted(term, key=lambda lit: rank[lit[0]])
         exprs.append(_conjunction([_literal(enc.domains[n], n, vs) for n, vs in literals]))
-    result = exprs[0]
-    for e in exprs[1:]:
-        result = Binary("||", result, e)
-    return result
+    return _disjunction(exprs)
 
 
 Cube = dict[str, bool]
@@ -252,8 +344,9 @@ def _isop(
     key = (lower, upper)
     if key in memo:
         return memo[key]
-    levels = [bdd.level_of_var(v) for v in bdd.support(lower) | bdd.support(upper)]
-    bit = bdd.var_at_level(min(levels))
+    # the topmost variable of either (never `support`, `cube` or a substitution of Python
+    # booleans: in dd those cost time in the number of declared variables)
+    bit = bdd.var_at_level(min(lower.level, upper.level))
     l0, l1 = bdd.let({bit: bdd.false}, lower), bdd.let({bit: bdd.true}, lower)
     u0, u1 = bdd.let({bit: bdd.false}, upper), bdd.let({bit: bdd.true}, upper)
     c0 = _isop(enc, l0 & ~u1, u0, memo)
@@ -268,7 +361,11 @@ def _isop(
 
 
 def _cover(bdd: Any, cubes: list[Cube]) -> Function:
-    return bdd_or(bdd, (bdd.cube(c) for c in cubes))
+    return bdd_or(bdd, (_cube(bdd, c) for c in cubes))
+
+
+def _cube(bdd: Any, cube: Cube) -> Function:
+    return bdd_and(bdd, (bdd.var(bit) if value else ~bdd.var(bit) for bit, value in cube.items()))
 
 
 def _term_of_cube(enc: Encoding, cube: Cube, owner: dict[str, str]) -> Term | None:
@@ -380,16 +477,29 @@ def _literal(domain: Domain, name: str, values: tuple[Value, ...]) -> Expr:
             )
     if len(others) < len(values):
         return _conjunction([Binary("!=", var, Const(v)) for v in others])
-    result: Expr = Binary("==", var, Const(values[0]))
-    for v in values[1:]:
-        result = Binary("||", result, Binary("==", var, Const(v)))
-    return result
+    return _disjunction([Binary("==", var, Const(v)) for v in values])
+
+
+FLAT_UP_TO = 64
+"""Longer sums and products are built as balanced trees of flat runs: an extracted expression
+of thousands of products must not nest thousands deep (every tree walk recurses)."""
+
+
+def _disjunction(parts: list[Expr]) -> Expr:
+    return _join("||", [p for p in parts if p != Const(False)], Const(False))
 
 
 def _conjunction(parts: list[Expr]) -> Expr:
+    return _join("&&", parts, TRUE)
+
+
+def _join(op: str, parts: list[Expr], empty: Expr) -> Expr:
     if not parts:
-        return TRUE
+        return empty
+    if len(parts) > FLAT_UP_TO:
+        half = len(parts) // 2
+        return Binary(op, _join(op, parts[:half], empty), _join(op, parts[half:], empty))
     result = parts[0]
     for p in parts[1:]:
-        result = Binary("&&", result, p)
+        result = Binary(op, result, p)
     return result

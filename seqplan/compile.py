@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import difflib
 import re
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 from typing import TypeVar
 
 from seqplan.domains import BoolDomain, Domain, EnumDomain, RangeDomain, Value, format_value
@@ -116,7 +116,7 @@ class _Compiler:
                 specs=_present(self.spec(s, r.name.name) for s in r.specs),
                 doc=r.doc,
                 operator=r.operator,
-                controller_lost=self.controller_lost(r.name.name, r.controller_lost),
+                controller_lost=self.controller_lost(r.name.name, _present(vs), r.controller_lost),
             )
             for r, vs in resources_vars
         )
@@ -222,10 +222,10 @@ class _Compiler:
         )
 
     def controller_lost(
-        self, resource: str, drafts: list[DraftLostValue]
+        self, resource: str, own: Sequence[Variable], drafts: list[DraftLostValue]
     ) -> tuple[tuple[str, Value], ...]:
-        """`controller_lost:` checked: the resource's own goal variables, values in domain."""
-        own = [v for v in self.variables.values() if v.resource == resource]
+        """`controller_lost:` checked: the resource's own goal variables (`own`: all its
+        variables), values in domain."""
         goals = [v.local_name for v in own if v.kind is VarKind.GOAL]
         listed = f" ({', '.join(goals)})" if goals else ", and it has none"
         found: dict[str, Value] = {}

@@ -377,12 +377,14 @@ class _Reader:
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("error", MarkedYAMLFutureWarning)
-                self.duplicate_keys(_yaml().compose(self.text), "")
+                yaml = _yaml()
+                yaml.allow_duplicate_keys = True  # reported here, every one of them
+                node = yaml.compose(self.text)
+                self.duplicate_keys(node, "")
                 if self.complex_keys:  # ruamel.yaml cannot build such a mapping
                     return False, None
-                yaml = _yaml()
-                yaml.allow_duplicate_keys = True  # reported above, every one of them
-                return True, yaml.load(self.text)
+                # built from the nodes composed once (`load` would parse the text again)
+                return True, None if node is None else yaml.constructor.construct_document(node)
         except (YAMLError, MarkedYAMLFutureWarning) as error:
             self.yaml_error(error)
         except (IndexError, ValueError):  # ruamel.yaml fails on some "numbers" (`-_`, `._`)

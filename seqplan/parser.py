@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
-from functools import cache
+from functools import cache, lru_cache
 from importlib import resources
 from typing import Literal, cast
 
@@ -337,7 +337,10 @@ def _syntax_error(
     return ExprSyntaxError("the expression ends too early", len(text), 1)
 
 
+@lru_cache(maxsize=4096)
 def _parse(text: str, start: StartRule) -> object:
+    """Cached: generated and copied models repeat the same texts (`!m / m := true`) thousands
+    of times, and the trees are immutable, their spans relative to the text."""
     if not text.strip():
         raise ExprSyntaxError("empty expression", 0, 1)
     try:

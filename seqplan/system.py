@@ -179,11 +179,15 @@ class System:
         """Every step the open loop may take from `state`: automatic transitions first (when
         one is enabled, only they move), into states that violate no specification."""
         urgent = bool(self.enabled_automatic(state))
+        violated = {spec.name for spec in self.violated_specs(state)}
         for t in self.transitions:
             if urgent and t.kind is not TransitionKind.AUTOMATIC:
                 continue
+            touching = self.specs_touching(t.transition.writes)
+            if violated and not violated <= {spec.name for spec, _ in touching}:
+                continue  # a violation the step cannot change stays
             for after in self.successors(t, state):
-                if self.specs_hold(after):
+                if all(check(after) for _, check in touching):
                     yield t, after
 
     def enabled_automatic(
@@ -196,12 +200,18 @@ class System:
         """The specifications whose truth a step writing these variables may change."""
         found = self._touching.get(written)
         if found is None:
-            found = tuple(
-                (spec, check)
-                for spec, check in self._spec_checks
-                if variables_of(spec.predicate) & written
-            )
+            indices = sorted({i for name in written for i in self._specs_reading.get(name, ())})
+            found = tuple(self._spec_checks[i] for i in indices)
             self._touching[written] = found
+        return found
+
+    @cached_property
+    def _specs_reading(self) -> dict[str, list[int]]:
+        """For each variable, the specifications (their indices) that read it."""
+        found: dict[str, list[int]] = {}
+        for index, names in enumerate(self.spec_variables):
+            for name in names:
+                found.setdefault(name, []).append(index)
         return found
 
     def violated_specs(self, state: State) -> list[Spec]:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import itertools
 import json
+import random
 import subprocess
 import sys
 from collections.abc import Mapping
@@ -117,6 +118,11 @@ def test_extended_guards_allow_exactly_the_safe_controlled_moves(
     """Maximally permissive and never unsafe: from every state that is not forbidden, the
     guarded controlled transitions lead to exactly the successors that are not forbidden."""
     model, _ = case
+    assert_maximally_permissive(model)
+
+
+def assert_maximally_permissive(model: Model) -> None:
+    """The supervisor against the brute-force fixed point, state by state."""
     bad = brute_force_forbidden(model)
     names = list(model.variables)
 
@@ -139,6 +145,59 @@ def test_extended_guards_allow_exactly_the_safe_controlled_moves(
                 continue
             allowed = [a for a in plain.successors(t, state) if key(a) not in bad]
             assert list(safe.successors(safe.by_name[t.name], state)) == allowed, (t.name, state)
+
+
+def grouped_cell(seed: int) -> Model:
+    """Stations of a motor and a position each, with specifications of their own; some seeds
+    join two stations by an effect that reads one and writes the other (the groups interact
+    through that transition) or by a specification naming both."""
+    rng = random.Random(seed)
+    b = ModelBuilder(f"grouped{seed}")
+    count = rng.choice((2, 3))
+    for k in range(count):
+        r = b.resource(f"s{k}")
+        r.goal("on", bool, False)
+        r.measured("at", "{a, b, c}", "a")
+        r.controlled("start", "!on / on := true")
+        r.controlled("stop", "on / on := false")
+        r.effect("move", rng.choice(("on && at == a / at := b", "on && at != c / at := ?")))
+        if rng.random() < 0.5:
+            r.effect("back", "!on && at == c / at := a")
+        r.spec("safe", rng.choice(("!(on && at == c)", "at != c || !on", "at == a || on")))
+    link = rng.choice(("none", "effect", "spec", "both"))
+    if link in ("effect", "both"):
+        b.effect("push", "s0.at == b && !s1.on / s1.at := c")
+    if link in ("spec", "both"):
+        b.spec("apart", f"!(s0.at == c && s{count - 1}.at == c)")
+    return b.build()
+
+
+@pytest.mark.parametrize("seed", range(24))
+def test_groups_of_specifications_give_the_supervisor_of_the_whole_model(seed: int) -> None:
+    assert_maximally_permissive(grouped_cell(seed))
+
+
+def test_a_thousand_independent_stations_are_guarded_one_group_at_a_time() -> None:
+    """Per group, the work and the depth of the readable forms stay those of one station
+    (a single forbidden set over every station once overflowed Python's stack)."""
+    b = ModelBuilder("many")
+    for k in range(1000):
+        r = b.resource(f"s{k}")
+        r.goal("on", bool, False)
+        r.measured("seen", bool, False)
+        r.controlled("start", "!on / on := true")
+        r.effect("see", "on && !seen / seen := true")
+        r.spec("safe", "!(seen && !on)")
+        r.controlled("stop", "on / on := false")
+    supervisor = extract_guards(b.build())
+    extra = {g.transition: format_expr(g.extra) for g in supervisor.guards}
+    assert extra["s0.stop"] == "!s0.seen" and extra["s999.stop"] == "!s999.seen"
+    assert extra["s0.start"] == "true"
+    state = supervisor.model.initial_state()
+    assert not holds(supervisor.forbidden, state)
+    assert holds(supervisor.forbidden, {**state, "s500.seen": True})
+    assert not holds(supervisor.forbidden, {**state, "s500.seen": True, "s500.on": True})
+    assert System(supervisor.guarded()).specs_hold(state)
 
 
 def test_a_forbidden_initial_state_is_reported_with_its_witness() -> None:

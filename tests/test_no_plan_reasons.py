@@ -5,6 +5,7 @@ that cannot hold."""
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -16,6 +17,8 @@ import pytest
 from seqplan import load_model_text
 from seqplan.backends.diagnostics import model_warnings
 from seqplan.backends.guards import extract_guards, guarded
+from seqplan.backends.nusmv.executable import ExecutablePlanner
+from seqplan.backends.nusmv.planner import NusmvPlanner
 from seqplan.backends.sat import SatPlanner
 from seqplan.model import Model
 from seqplan.planning import Mode, PlanningProblem, PlanStatus
@@ -252,3 +255,38 @@ def test_show_prints_warnings_on_stderr_and_exits_0(tmp_path: Path) -> None:
     assert result.returncode == 0
     assert result.stdout.startswith("Model only_init")
     assert textwrap.dedent(result.stderr).count(": warning: ") == 2
+    as_json = subprocess.run(
+        [str(SEQPLAN), "show", "--json", str(path)], capture_output=True, text=True, timeout=60
+    )
+    assert as_json.returncode == 0
+    assert json.loads(as_json.stdout)["warnings"] == [
+        {
+            "message": "the specifications allow only the initial state: nothing may ever change",
+            "file": str(path),
+            "line": 9,
+            "column": 3,
+        },
+        {
+            "message": "the goal of operation switch can never hold within the specifications",
+            "file": str(path),
+            "line": 11,
+            "column": 3,
+        },
+    ]
+
+
+@pytest.mark.parametrize("backend", ["nusmv", "nuxmv"])
+def test_the_nusmv_planners_give_the_reasons_found_without_search(backend: str) -> None:
+    cases = {
+        guarded(load(LIVELOCK_AT_START.format(guard="true"))): "r.done",
+        load(UNTIMED): "conveyor.s2",
+    }
+    for model, goal in cases.items():
+        planner = NusmvPlanner(model) if backend == "nusmv" else ExecutablePlanner(model)
+        problem = PlanningProblem(model.initial_state(), resolve_predicate(model, goal, "--goal"))
+        try:
+            result = planner.plan(problem)
+        finally:
+            planner.close()
+        assert result.status is PlanStatus.NO_PLAN
+        assert result.reason == plan(model, goal), backend

@@ -275,13 +275,26 @@ def show(model: str, as_json: bool) -> None:
     loaded = load_model(Path(model))
     # its diagnostics: a model that cannot be controlled is bad input
     supervisor = extract_guards(loaded)
+    found = model_warnings(loaded, supervisor.guarded())
     if as_json:
-        click.echo(json.dumps(describe_model(loaded), indent=2))
+        described = describe_model(loaded)
+        described["warnings"] = [_warning_data(w) for w in found]
+        click.echo(json.dumps(described, indent=2))
     else:
         render_model(loaded)
     _flush()  # the model first, then what is wrong with it
-    for warning in model_warnings(loaded, supervisor.guarded()):
+    for warning in found:
         _report(warning.render())
+
+
+def _warning_data(warning: ModelError) -> dict[str, object]:
+    loc = warning.location
+    return {
+        "message": warning.message.removeprefix("warning: "),
+        "file": None if loc is None else loc.file,
+        "line": None if loc is None else loc.line,
+        "column": None if loc is None else loc.column,
+    }
 
 
 def _start_state(model: Model, assignments: tuple[str, ...]) -> dict[str, Value]:

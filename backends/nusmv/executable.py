@@ -282,6 +282,9 @@ class ExecutablePlanner:
         if cancel is not None and cancel.cancelled:
             reason = f"{self.name} was cancelled"
             return bmc_result(PlanStatus.UNKNOWN, problem, 0, started, self.name, reason)
+        impossible = no_plan.impossible(self.system, problem)  # found without NuSMV
+        if impossible:
+            return bmc_result(PlanStatus.NO_PLAN, problem, 0, started, self.name, impossible)
         smv = plan_model(self.model, problem)
         command = f"check_ltlspec_bmc -k {problem.max_steps} -l X -P {smv.specs[0][1]}"
         try:

@@ -58,6 +58,9 @@ class NusmvPlanner:
         started = time.monotonic()
         if cancel is not None and cancel.cancelled:
             return bmc_result(PlanStatus.UNKNOWN, problem, 0, started, self.name, "cancelled")
+        impossible = no_plan.impossible(self.system, problem)  # found without NuSMV
+        if impossible:
+            return bmc_result(PlanStatus.NO_PLAN, problem, 0, started, self.name, impossible)
         smv = plan_model(self.model, problem)
         proven = [-1]
 

@@ -316,7 +316,10 @@ class Unrolling(Gates):
                         self._add([-a, -lit, self.lit(action.target, v, i + 1)])
                     else:
                         self._add([-a, -lit])
-            self._add([-a, *(self._differs(x, i) for x in t.transition.writes)])
+            # in the actions' order: a set's order changes with the hash seed, and with it the
+            # solver's variables and the plan it finds
+            targets = dict.fromkeys(action.target for action in t.transition.actions)
+            self._add([-a, *(self._differs(x, i) for x in targets)])
         for name, domain in system.domains.items():
             movers = [acts[w] for w in self.writers[name]]
             for v in _frame_values(domain):
