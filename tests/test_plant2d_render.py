@@ -127,6 +127,18 @@ def test_a_box_covers_its_cells_at_the_worlds_scale_with_y_up() -> None:
     assert lines == expected
 
 
+@pytest.mark.parametrize(("width", "height", "left", "top"), [(40, 21, 5, 10), (80, 11, 25, 5)])
+def test_a_canvas_of_another_shape_keeps_the_worlds_proportions_centred(
+    width: int, height: int, left: int, top: int
+) -> None:
+    """20 lines are 80 dots for the 4 m: still 10 dots a metre, the world 5 lines down; 80
+    cells are 160 dots for the 8 m: 10 a metre, the world 20 cells right."""
+    lines = picture_lines(alone(Item("product", "p", box(1.0, 1.0, 2.0, 2.0))), width, height)
+    painted = {(r, c) for r, line in enumerate(lines) for c, ch in enumerate(line) if ch != BLANK}
+    assert painted == {(r, c) for r in range(top, top + 3) for c in range(left, left + 5)}
+    assert lines[top + 2][left : left + 5] == "⠛" * 5
+
+
 def test_a_disc_is_filled_round_inside_its_square() -> None:
     """Radius 0.5 m at (4, 2): 5 dots around dot (40, 20), so about 25π dots in cells 17–22
     across and 3–6 down, with the four cells at its centre full."""
@@ -153,10 +165,10 @@ def test_a_thin_slanted_segment_leaves_no_gap() -> None:
 
 
 def test_an_item_smaller_than_a_dot_still_shows() -> None:
-    lines = picture_lines(alone(Item("bolt", "b1", Circle((2.02, 2.02), 0.01))))
-    assert [(r, c) for r, line in enumerate(lines) for c, ch in enumerate(line) if ch != BLANK] == [
-        (4, 10)
-    ]
+    lines = picture_lines(alone(Item("product", "p", Circle((2.02, 2.02), 0.01))))
+    painted = [(r, c) for r, line in enumerate(lines) for c, ch in enumerate(line) if ch != BLANK]
+    assert painted == [(4, 10)]
+    assert dots(lines[4][10]) == 1
 
 
 def test_a_zone_is_an_outline_that_hides_nothing_inside() -> None:
@@ -164,19 +176,23 @@ def test_a_zone_is_an_outline_that_hides_nothing_inside() -> None:
     assert lines[6][6:34].strip() == ""
     assert lines[6][5] != BLANK and lines[6][34] != BLANK
     assert lines[5][20] == "△"
+    # A round zone of 1.5 m (15 dots) at (4, 2): a ring round an empty middle.
+    lines = picture_lines(alone(Item("zone", "zone", Circle((4.0, 2.0), 1.5))))
+    assert lines[5][13:20].strip() == "" and lines[5][21:27].strip() == ""
+    assert lines[5][12] != BLANK and lines[5][27] != BLANK
 
 
 def test_a_cell_shows_only_the_front_items_dots_in_its_colour() -> None:
-    """A product whose lower half overlaps the belt's top cell row: there the cell holds the
-    product's two dot rows, not the belt's dots under it, so the product keeps its shape."""
+    """A product over the belt's top two cell rows: in those cells only the product's dots
+    show, not the belt's around them, so the product keeps its shape."""
     scene = alone(
-        Item("belt", "belt", box(0.0, 0.8, 8.0, 2.0)),
+        Item("belt", "belt", box(0.0, 0.8, 8.0, 2.4)),
         Item("product", "p", box(2.0, 1.8, 2.4, 2.2)),
     )
     lines = picture_lines(scene)
     colors = cell_colors(scene)
     assert lines[4][10:12] == "⣤⣤" and lines[5][10:12] == "⠛⠛"
-    assert lines[5][9] == FULL and lines[5][12] == FULL
+    assert lines[4][9] == lines[5][9] == lines[5][12] == FULL
     assert rgb(colors[5][10]) == STYLES["product"].color
     assert rgb(colors[5][9]) == STYLES["belt"].color
 
