@@ -186,6 +186,8 @@ def _place_labels(
         if not text:
             continue
         x, y = view.point(center(item.shape))
+        if not (0 <= x < 2 * columns and 0 <= y < 4 * rows):
+            continue  # outside the bounds shown: no label at the edge for it
         column, row = math.floor(x / 2), math.floor(y / 4)
         start = column if mark else column - len(text) // 2
         start = max(0, min(start, columns - len(text)))
@@ -209,7 +211,7 @@ def _legend(scene: Scene, width: int) -> Text:
             continue
         if legend:
             legend.append("  ")
-        mark = mark_of(item) or "✖"
+        mark = mark_of(item)
         style = Style(color=Color.from_rgb(*color_of(item)), bold=True)
         if item.kind == "sensor":
             legend.append(f"{item.name} ")
@@ -275,7 +277,9 @@ class SceneCanvas:
     when none is, the height that keeps the scene's proportions.
     """
 
-    def __init__(self, scene: Scene, *, width: int | None = None, height: int | None = None):
+    def __init__(
+        self, scene: Scene, *, width: int | None = None, height: int | None = None
+    ) -> None:
         self.scene = scene
         self.width = width
         self.height = height

@@ -241,6 +241,11 @@ def test_a_label_that_does_not_fit_moves_to_the_next_line() -> None:
     assert lines[4][10:17] == "□ first"
 
 
+def test_an_item_outside_the_bounds_shown_leaves_no_mark_at_the_edge() -> None:
+    lines = picture_lines(alone(Item("operator", "op", Circle((9.0, 2.0), 0.2), label="op")))
+    assert all(line.strip() == "" for line in lines)
+
+
 def test_the_legend_lists_the_sensors_and_the_faults_and_the_time() -> None:
     legend = canvas_text(cell(), 60, 11).plain.split("\n")[-1]
     assert legend == "eye_start ●  eye_end ○  ✖◇ camera".ljust(51) + " t 12.5 s"
