@@ -14,7 +14,7 @@ import pytest
 from pigeons import pigeon_goal, pigeon_model
 
 from seqplan import Model, ModelBuilder, load_model
-from seqplan.backends.sat import SatPlanner
+from seqplan.backends.sat import SatPlanner, encoding
 from seqplan.backends.sat.planner import WINDOW
 from seqplan.planning import Mode, PlanningProblem, PlanResult, PlanStatus, replay
 from seqplan.protocols import CancelToken
@@ -308,3 +308,32 @@ def test_prepare_builds_the_fast_encoding_and_close_frees_it() -> None:
     assert planner.unrolling(Mode.FAST) is fast  # the plan used the prepared encoding
     planner.close()
     assert planner._unrollings == {}
+
+
+def test_without_commuting_pairs_optimal_plans_keep_their_length(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """Large models get no commuting-pair clauses (their number grows with the square of the
+    transitions); they only prune the search, so each optimum stays what it was."""
+    model = load_model(ROOT / "examples" / "conveyor_robot.yaml")
+    goals = ["bin.full", "robot.holding && camera.color != none", "conveyor.s2 && robot.grip"]
+
+    def optimal_lengths() -> list[int]:
+        planner = SatPlanner(model)
+        try:
+            found = []
+            for text in goals:
+                problem = PlanningProblem(
+                    model.initial_state(), resolve_predicate(model, text), mode=Mode.OPTIMAL
+                )
+                result = planner.plan(problem)
+                assert result.status is PlanStatus.FOUND and result.plan is not None
+                assert replay(planner.system, problem, list(result.plan.steps)).ok
+                found.append(len(result.plan.steps))
+            return found
+        finally:
+            planner.close()
+
+    with_pairs = optimal_lengths()
+    monkeypatch.setattr(encoding, "COMMUTING_UP_TO", 0)
+    assert optimal_lengths() == with_pairs

@@ -18,6 +18,7 @@ import threading
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
+from functools import cached_property
 
 from pysat.card import CardEnc, EncType
 from pysat.solvers import Solver
@@ -29,6 +30,8 @@ from seqplan.model import TransitionKind
 from seqplan.protocols import CancelToken
 from seqplan.system import CompiledTransition, System, reads_of
 
+COMMUTING_UP_TO = 400
+"""Models with more transitions get no commuting-pair clauses (`Unrolling.commuting`)."""
 SLICE = 20_000
 """Conflicts per slice of a long solve."""
 
@@ -104,15 +107,21 @@ class Unrolling(Gates):
         self.exclusive_groups = [g for g in dict.fromkeys(map(tuple, groups)) if len(g) > 1]
         """Sets of transitions of which at most one may be in a parallel step."""
         self.exclusive_pairs = sorted(pairs)
-        self.commuting = self._commuting_pairs(pairs)
 
-    def _commuting_pairs(self, exclusive: set[tuple[str, str]]) -> list[tuple[str, str]]:
+    @cached_property
+    def commuting(self) -> list[tuple[str, str]]:
         """Pairs (first, second), ordered by name, that may be swapped when adjacent in a
         sequential plan without changing what it does: they touch no common variable,
         specification or automatic transition, are of the same urgency class, and the
         first enables no automatic transition. Plans take them in this order only, which
-        keeps every plan length and prunes the interleavings a deepening search refutes."""
-        dependent = set(exclusive)
+        keeps every plan length and prunes the interleavings a deepening search refutes.
+
+        Only sequential plans use them, and only up to `COMMUTING_UP_TO` transitions: the
+        pairs grow with the square of the model, a clause each per step, and they only
+        speed a search up (without them it finds the same plans)."""
+        if len(self.system.transitions) > COMMUTING_UP_TO:
+            return []
+        dependent = set(self.exclusive_pairs)
         for group in self.exclusive_groups:
             dependent.update(itertools.combinations(sorted(group), 2))
         triggers = set(self.triggers)
