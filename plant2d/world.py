@@ -1186,11 +1186,13 @@ class World:
                 )
             )
         for name, camera in self.cameras.items():
+            x0, _, x1, y1 = camera.view  # the camera itself, over the middle of what it sees
+            middle = (x0 + x1) / 2
             items.append(
                 Item(
                     "camera",
                     name,
-                    _rect_polygon(camera.view),
+                    _rect_polygon((middle - 0.08, y1, middle + 0.08, y1 + 0.1)),
                     camera.trigger,
                     name in self.frozen,
                     camera.color if camera.color != "none" else camera.found,
