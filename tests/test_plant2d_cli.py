@@ -5,6 +5,7 @@ done, 2 bad input (a missing or wrong layout, a wrong fault script), never a tra
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -106,3 +107,33 @@ def test_a_discrete_fault_script_and_a_stray_layout_are_refused() -> None:
     assert "--layout goes with --plant plant2d" in error
     error = bad_input(run("examples/conveyor_robot.yaml", "--plant", "plant2d", "--watch"))
     assert "--watch runs on the discrete plant only" in error
+
+
+def test_two_processes_with_the_same_seed_print_the_same_run(tmp_path: Path) -> None:
+    """Across processes too (another hash seed each): the world, its faults and the plans
+    are deterministic; only the planning times differ."""
+    faults = tmp_path / "freeze.yaml"
+    faults.write_text(
+        'faults:\n  - {when: "camera.color != none", freeze: robot, for: 8s}\n', encoding="utf-8"
+    )
+    args = ["examples/conveyor_robot.yaml", "--plant", "plant2d", "--virtual", "--seed", "5"]
+
+    def lines(hash_seed: str) -> list[str]:
+        env = {k: v for k, v in os.environ.items() if k != "COLUMNS"}
+        env["PYTHONHASHSEED"] = hash_seed
+        result = subprocess.run(
+            [str(SEQPLAN), "run", *args, "--no-journal", "--faults", str(faults)],
+            capture_output=True,
+            text=True,
+            cwd=ROOT,
+            check=False,
+            env=env,
+            timeout=TIMEOUT,
+        )
+        assert result.returncode == 0, result.stderr
+        shown = result.stdout.splitlines()
+        return [re.sub(r"in [0-9.]+ ms", "", line) for line in shown if "Plans:" not in line]
+
+    first, second = lines("1"), lines("2")
+    assert first == second
+    assert any("resource robot is unavailable" in line for line in first)
