@@ -591,7 +591,7 @@ def guards(model: str, as_json: bool) -> None:
     type=int,
     default=0,
     show_default=True,
-    help="Seed of the plant's randomness (its delays, plant2d's colours).",
+    help="Seed of the plant's randomness (its delays; plant2d's colours, the operator's pace).",
 )
 @click.option(
     "--log",
