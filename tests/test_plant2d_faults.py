@@ -132,3 +132,19 @@ def test_a_frozen_operator_is_waited_for_and_the_cell_still_finishes() -> None:
     assert all(run.final[f"engine.b{k}"] in ("robot", "hand") for k in range(1, 7))
     person = run.plant.world.people["operator"]
     assert person.at == "away" and not person.guiding
+
+
+def test_a_tool_dropped_away_from_its_stand_falls_and_the_world_violates_specifications() -> None:
+    """The tool changer lets go of the gripper over the rack while `lock` is still
+    commanded: the controller sees specifications violated by the world (and the assembly
+    cell has no maintenance that plans back from there: with the discrete plant neither)."""
+    dropped = faults('{when: "robot.tool == gripper && robot.act == rack", drop_tool: robot}')
+    run = run_cell(ASSEMBLY, faults=dropped, until=30.0)
+    world = run.plant.world
+    gripper = world.tools["gripper"]
+    assert gripper.shape not in world.stands["gstand"][2].inside
+    assert gripper.body.position.x < 2.0  # it fell at the rack, far from its stand at 5 m
+    assert run.final["robot.tool"] == "none" and run.final["gripper.docked"] is False
+    violated = {e.message for e in run.of(ev.EngineError)}
+    assert "the specification robot.lock_only_at_a_stand is violated (by the world)" in violated
+    assert not run.summary.ok
