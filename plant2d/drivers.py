@@ -76,6 +76,8 @@ class Plant2D:
         self.crashed: Exception | None = None
         self.on_crash: Callable[[Exception], None] | None = None
         """Told when stepping the world raised (a bug): the CLI stops the engine."""
+        self.on_frame: Callable[[World], None] | None = None
+        """Told after each frame stepped (`plant2d.recording` keeps pictures of the run)."""
 
     @property
     def resources(self) -> tuple[str, ...]:
@@ -190,6 +192,8 @@ class Plant2D:
         changed = {n: v for n, v in current.items() if self._reported.get(n) != v}
         for driver in self.drivers:
             driver.frame(changed, now)
+        if self.on_frame is not None:
+            self.on_frame(self.world)
         nxt = self._t0 + (self.world.steps + FRAME_STEPS) * self.world.dt
         self._timer = self._loop.call_at(nxt, self._frame)
 

@@ -1297,19 +1297,22 @@ class Engine:
     # intentions and operations -----------------------------------------------------------
 
     def _update_intentions(self) -> None:
-        state = self.runner.state
         for run in self.intentions:
-            startable = run.state != "waiting" or self._may_start(run)
-            if not run.finished and startable and holds(run.intention.goal, state):
-                self._set_intention(run, "done", "its goal holds")
-                self._request("operations", f"intention {run.label} done")
+            if run.finished:
                 continue
-            if run.state == "waiting" and self._may_start(run):
+            if run.state == "waiting":
                 pre = run.intention.pre
-                if pre is None or holds(pre, state):
-                    self._reset(run)
+                if not self._may_start(run) or not (pre is None or holds(pre, self.runner.state)):
+                    continue
+                # its `reset:` first: the goal a previous instance reached is not this one's
+                self._reset(run)
+                if not holds(run.intention.goal, self.runner.state):
                     self._set_intention(run, "executing", "started")
                     self._request("operations", f"intention {run.label} started")
+                    continue
+            if holds(run.intention.goal, self.runner.state):
+                self._set_intention(run, "done", "its goal holds")
+                self._request("operations", f"intention {run.label} done")
 
     def _may_start(self, run: IntentionRun) -> bool:
         return not any(

@@ -299,3 +299,24 @@ def test_effects_that_failed_while_their_resource_was_away_are_forgiven_when_it_
     assert resent and resent[0].values["camera.snap"] is True
     assert run.summary.ok and run.final["product"] == "bin"
     assert not run.violations
+
+
+def test_the_next_instance_of_an_intention_resets_first_and_runs_again() -> None:
+    """SEMANTICS §7: a second `deliver` waits for the first, then its `reset:` puts the
+    product back to s1, so it runs (it once went `done` at once: the goal the first instance
+    reached was checked before the reset)."""
+    faults = """
+faults:
+  - {when: "bin.full && product == s1", set: {conveyor.s1: true, bin.full: false}}
+"""
+    run = run_scenario(
+        model_from("examples/conveyor_robot.yaml"), intents=["deliver", "deliver"], faults=faults
+    )
+    assert [(o.number, o.state) for o in run.summary.intentions] == [(1, "done"), (2, "done")]
+    second = [
+        e.after
+        for e in run.events
+        if isinstance(e, ev.IntentionChanged) and e.intention == "deliver" and e.instance == 2
+    ]
+    assert second == ["waiting", "executing", "done"]
+    assert run.summary.completed_operations["place"] == 2

@@ -12,6 +12,8 @@ import sys
 import time
 from pathlib import Path
 
+from PIL import Image, ImageSequence
+
 ROOT = Path(__file__).resolve().parent.parent
 SEQPLAN = Path(sys.executable).parent / "seqplan"
 TIMEOUT = 120.0
@@ -137,3 +139,43 @@ def test_two_processes_with_the_same_seed_print_the_same_run(tmp_path: Path) -> 
     first, second = lines("1"), lines("2")
     assert first == second
     assert any("resource robot is unavailable" in line for line in first)
+
+
+def test_the_snapshot_and_the_animation_show_the_run(tmp_path: Path) -> None:
+    png, gif = tmp_path / "last.png", tmp_path / "run.gif"
+    result = run(
+        "examples/conveyor_robot.yaml",
+        "--plant",
+        "plant2d",
+        "--virtual",
+        "--snapshot",
+        str(png),
+        "--record",
+        str(gif),
+        "--record-every",
+        "60",
+    )
+    assert result.returncode == 0, (result.stdout, result.stderr)
+    with Image.open(png) as picture:
+        assert picture.format == "PNG" and picture.width == 960
+        colours = picture.convert("RGB").getcolors(maxcolors=1 << 16)
+        assert colours is not None and len(colours) > 4  # a picture, not a blank
+    with Image.open(gif) as animation:
+        assert animation.format == "GIF"
+        frames = [frame.convert("RGB").tobytes() for frame in ImageSequence.Iterator(animation)]
+    # 6.7 s at 0.5 s a frame, and the last frame: between 12 and 16 frames
+    assert 12 <= len(frames) <= 16
+    assert frames[-1] != frames[0]  # the product moved
+
+
+def test_pictures_need_plant2d_and_a_folder_that_exists(tmp_path: Path) -> None:
+    missing = tmp_path / "nowhere" / "last.png"
+    stderr = bad_input(run("examples/conveyor_robot.yaml", "--snapshot", str(missing)))
+    assert "--snapshot draws the plant2d cell: it needs --plant plant2d" in stderr
+    started = time.monotonic()
+    stderr = bad_input(
+        run("examples/conveyor_robot.yaml", "--plant", "plant2d", "--record", str(missing))
+    )
+    assert f"cannot write {missing}: the folder {missing.parent} does not exist" in stderr
+    assert time.monotonic() - started < 20  # refused before the run, not after it
+    assert not missing.parent.exists()

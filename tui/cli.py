@@ -41,6 +41,7 @@ from seqplan.durations import LONGEST, DurationError, parse_duration
 from seqplan.errors import Location, ModelError, ModelErrors
 from seqplan.model import MAX_STEPS, Model
 from seqplan.planning import Mode, PlanningProblem, PlanStatus
+from seqplan.plant2d.recording import RECORD_EVERY
 from seqplan.protocols import BackendError, Planner
 from seqplan.python_models import load_any_model as load_model
 from seqplan.query import parse_assignment, resolve_predicate
@@ -550,6 +551,23 @@ def guards(model: str, as_json: bool) -> None:
     help="plant2d's layout (YAML). Default: MODEL's .yaml replaced by .plant2d.yaml.",
 )
 @click.option(
+    "--snapshot",
+    type=click.Path(dir_okay=False),
+    help="plant2d: write the run's last frame as a PNG picture.",
+)
+@click.option(
+    "--record",
+    type=click.Path(dir_okay=False),
+    help="plant2d: write the run as an animated GIF.",
+)
+@click.option(
+    "--record-every",
+    type=click.IntRange(1, 100_000),
+    default=RECORD_EVERY,
+    show_default=True,
+    help="World steps (1/120 s each) between two frames of --record.",
+)
+@click.option(
     "--intent",
     "intents",
     multiple=True,
@@ -621,6 +639,9 @@ def run(
     model: str | None,
     plant: str,
     layout: str | None,
+    snapshot: str | None,
+    record: str | None,
+    record_every: int,
     intents: tuple[str, ...],
     goal: str | None,
     faults: str | None,
@@ -669,6 +690,9 @@ def run(
         watch=watch,
         plant=plant,
         layout=layout,
+        snapshot=snapshot,
+        record=record,
+        record_every=record_every,
     )
     if layout is not None and plant != "plant2d":
         raise click.UsageError("--layout goes with --plant plant2d")

@@ -35,6 +35,8 @@ from seqplan.model import Model
 from seqplan.plant2d.drivers import Plant2D
 from seqplan.plant2d.faults import PlantFaultScript, load_plant_faults
 from seqplan.plant2d.layout import Layout, default_layout_path, load_layout
+from seqplan.plant2d.recording import RECORD_EVERY, Pictures, unwritable
+from seqplan.plant2d.render_image import RenderError
 from seqplan.runtime import events as ev
 from seqplan.runtime.clock import scaled_event_loop, virtual_event_loop
 from seqplan.runtime.command_script import CommandScript, load_commands
@@ -76,6 +78,12 @@ class RunOptions:
     """`discrete` (any model, no physics) or `plant2d` (the physics cell of a layout)."""
     layout: str | None = None
     """plant2d's layout file; None: the model's, `MODEL.plant2d.yaml`."""
+    snapshot: str | None = None
+    """plant2d: a PNG of the run's last frame."""
+    record: str | None = None
+    """plant2d: an animated GIF of the run."""
+    record_every: int = RECORD_EVERY
+    """World steps between two frames of the animation."""
 
 
 @dataclass(frozen=True)
@@ -122,12 +130,22 @@ def prepare(model: Model, options: RunOptions) -> Prepared:
             if options.faults is None
             else load_plant_faults(options.faults, model, layout)
         )
+        for flag, path in (("--snapshot", options.snapshot), ("--record", options.record)):
+            problem = "" if path is None else unwritable(path)
+            if problem:
+                raise ModelErrors.single(problem, Location(flag))
         for flag, given in (("--watch", options.watch), ("--resume", options.resume)):
             if given:
                 raise ModelErrors.single(
                     f"{flag} runs on the discrete plant only (a physics world cannot be "
                     "changed or restored while it runs)",
                     Location(flag),
+                )
+    else:
+        for flag, given in (("--snapshot", options.snapshot), ("--record", options.record)):
+            if given:
+                raise ModelErrors.single(
+                    f"{flag} draws the plant2d cell: it needs --plant plant2d", Location(flag)
                 )
     script = (
         FaultScript()
@@ -257,6 +275,9 @@ def run_model(model: Model, options: RunOptions, out: IO[str] | None = None) -> 
                 memory=memory,
             )
         prepared.commands.attach(engine)
+        pictures = Pictures(options.snapshot, options.record, options.record_every)
+        if isinstance(plant, Plant2D):
+            plant.on_frame = pictures.frame
         if options.watch and isinstance(plant, DiscretePlant):
             if model.source is None:
                 raise ModelErrors.single("--watch needs a model file", Location("--watch"))
@@ -288,6 +309,11 @@ def run_model(model: Model, options: RunOptions, out: IO[str] | None = None) -> 
                 loop.add_signal_handler(signum, stop(signum))
         summary = runner.run(engine.run(until=options.until))
     printer.summary(summary)
+    if isinstance(plant, Plant2D):
+        try:
+            pictures.save(plant.world)
+        except RenderError as error:
+            raise ModelErrors.single(str(error), Location("--snapshot/--record")) from None
     if journal is not None and not options.as_json:
         printer.write(f"Journal: {journal.path}\n")
     if received:
