@@ -23,11 +23,12 @@ from collections.abc import Callable, Mapping
 
 from seqplan.domains import Value
 from seqplan.model import Model, VarKind
-from seqplan.plant2d.faults import PlantFault, PlantFaultScript
+from seqplan.plant2d.faults import PlantFaultScript
 from seqplan.plant2d.layout import Binding, Layout, check_model
 from seqplan.plant2d.world import World
 from seqplan.runtime import events as ev
 from seqplan.runtime.drivers import ControllerLink
+from seqplan.runtime.faults import Fault
 from seqplan.semantics import evaluate, holds
 
 FRAME_STEPS = 4
@@ -52,7 +53,7 @@ class Plant2D:
         self.layout = layout
         self.world = World(layout, seed=seed)
         self.script = script or PlantFaultScript()
-        self.fired: list[PlantFault] = []
+        self.fired: list[Fault] = []
         self._waiting = list(self.script.faults)
         self._undo: list[tuple[float, Callable[[], None]]] = []
         self._bindings: dict[str, list[Binding]] = {}
@@ -226,7 +227,7 @@ class Plant2D:
         if seconds is not None:
             self._undo.append((self.world.time + seconds, undo))
 
-    def _fire(self, fault: PlantFault) -> None:
+    def _fire(self, fault: Fault) -> None:
         if fault not in self._waiting:
             return
         self._waiting.remove(fault)

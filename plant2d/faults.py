@@ -23,18 +23,16 @@ line, column) and exit 2, like a model's.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from ruamel.yaml.comments import CommentedMap, CommentedSeq
 
-from seqplan.domains import Value
 from seqplan.errors import Location
-from seqplan.expr import Expr
 from seqplan.model import Model, VarKind
 from seqplan.plant2d.layout import Layout
+from seqplan.runtime.faults import Fault
 from seqplan.runtime.script_reader import ScriptReader, parse_script, read_script
 
 ACTIONS = ("lift", "jam", "drop_tool", "freeze", "stick", "disconnect", "block", "work")
@@ -43,25 +41,8 @@ LIMITED = ("jam", "stick", "freeze", "disconnect", "block")
 
 
 @dataclass(frozen=True)
-class PlantFault:
-    action: str
-    target: str = ""
-    """The product, belt, robot, resource or task the action names."""
-    values: Mapping[str, Value] = field(default_factory=dict)
-    """For `stick`: measured variables and the values they read."""
-    at: float | None = None
-    when: Expr | None = None
-    seconds: float | None = None
-    location: Location | None = None
-
-    def describe(self) -> str:
-        what = self.target or ", ".join(f"{k}={v}" for k, v in self.values.items())
-        return f"{self.action} {what}"
-
-
-@dataclass(frozen=True)
 class PlantFaultScript:
-    faults: tuple[PlantFault, ...] = ()
+    faults: tuple[Fault, ...] = ()
 
 
 def load_plant_faults(path: str | Path, model: Model, layout: Layout) -> PlantFaultScript:
@@ -110,7 +91,7 @@ class _Reader(ScriptReader):
                     self.key_at(root, str(key)),
                     str(key),
                 )
-        faults: list[PlantFault] = []
+        faults: list[Fault] = []
         items = root.get("faults")
         if items is None:
             return PlantFaultScript()
@@ -123,33 +104,18 @@ class _Reader(ScriptReader):
                 faults.append(fault)
         return PlantFaultScript(tuple(faults))
 
-    def fault(self, item: Any, items: CommentedSeq, index: int) -> PlantFault | None:
+    def fault(self, item: Any, items: CommentedSeq, index: int) -> Fault | None:
         path = f"faults[{index}]"
         if not isinstance(item, CommentedMap):
             line, column = items.lc.item(index)
             self.error("a fault is a mapping like {at: 2s, jam: belt}", self.at(line, column), path)
             return None
-        where = self.at(item.lc.line, item.lc.col)
-        for key in item:
-            if key not in (*ACTIONS, "at", "when", "for"):
-                self.error(
-                    f"unknown key '{key}' (a fault has at or when, and one of "
-                    f"{', '.join(ACTIONS)})",
-                    self.key_at(item, str(key)),
-                    path,
-                )
-        actions = [k for k in item if k in ACTIONS]
-        if len(actions) != 1:
-            self.error(f"a fault needs exactly one of {', '.join(ACTIONS)}", where, path)
+        action = self.one_action(item, path, "fault", ACTIONS, ("for",))
+        if action is None:
             return None
-        action = str(actions[0])
+        where = self.at(item.lc.line, item.lc.col)
         at = self.duration(item, "at", f"{path}.at") if "at" in item else None
         when = self.condition(item, f"{path}.when") if "when" in item else None
-        if ("at" in item) == ("when" in item):
-            self.error(
-                "a fault needs exactly one of at (a time) or when (a condition)", where, path
-            )
-            return None
         seconds = None
         if "for" in item:
             if action not in LIMITED:
@@ -165,8 +131,8 @@ class _Reader(ScriptReader):
                     self.error(
                         f"{name} is not served by the layout", self.value_at(item, "stick"), path
                     )
-            return PlantFault(action, "", values, at, when, seconds, where)
-        return PlantFault(action, self.target(item, action, path), {}, at, when, seconds, where)
+            return Fault(action, "", values, at, when, seconds, where)
+        return Fault(action, self.target(item, action, path), {}, at, when, seconds, where)
 
     def target(self, item: CommentedMap, action: str, path: str) -> str:
         value = item[action]

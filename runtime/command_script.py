@@ -169,30 +169,16 @@ class _Reader(ScriptReader):
                 path,
             )
             return None
+        name = self.one_action(item, path, "command", ACTIONS, ("by", "why"), mention=True)
+        if name is None:
+            return None
         where = self.at(item.lc.line, item.lc.col)
-        for key in item:
-            if key not in (*ACTIONS, "at", "when", "by", "why"):
-                self.error(
-                    f"unknown key '{key}' (a command has at or when, one of "
-                    f"{', '.join(ACTIONS)}, and may have by and why)",
-                    self.key_at(item, str(key)),
-                    path,
-                )
-        actions = [k for k in item if k in ACTIONS]
-        if len(actions) != 1:
-            self.error(f"a command needs exactly one of {', '.join(ACTIONS)}", where, path)
-            return None
-        if ("at" in item) == ("when" in item):
-            self.error(
-                "a command needs exactly one of at (a time) or when (a condition)", where, path
-            )
-            return None
         at = self.duration(item, "at", f"{path}.at") if "at" in item else None
         when = self.condition(item, f"{path}.when") if "when" in item else None
         texts = {k: self.text(item, k, path) for k in ("by", "why") if k in item}
-        if actions[0] == EXPLAIN:
+        if name == EXPLAIN:
             return Scripted(None, at, when, where, self.subject(item, path))
-        action = Action(actions[0])
+        action = Action(name)
         target, values = "", {}
         if action is Action.CORRECT:
             values = self.assignments(

@@ -186,29 +186,12 @@ class _Reader(ScriptReader):
                 path,
             )
             return None
+        action = self.one_action(item, path, "fault", ACTIONS, ("for", "by"))
+        if action is None:
+            return None
         where = self.at(item.lc.line, item.lc.col)
-        actions = [k for k in item if k in ACTIONS]
-        for key in item:
-            if key not in (*ACTIONS, "at", "when", "for", "by"):
-                self.error(
-                    f"unknown key '{key}' (a fault has at or when, and one of "
-                    f"{', '.join(ACTIONS)})",
-                    self.key_at(item, str(key)),
-                    path,
-                )
-        if len(actions) != 1:
-            self.error(f"a fault needs exactly one of {', '.join(ACTIONS)}", where, path)
-            return None
-        action = actions[0]
         at = self.duration(item, "at", f"{path}.at") if "at" in item else None
-        when = None
-        if "when" in item:
-            when = self.condition(item, f"{path}.when")
-        if ("at" in item) == ("when" in item):
-            self.error(
-                "a fault needs exactly one of at (a time) or when (a condition)", where, path
-            )
-            return None
+        when = self.condition(item, f"{path}.when") if "when" in item else None
         seconds = None
         extra = {"drop": "for", "freeze": "for", "delay": "by"}.get(action)
         for key in ("for", "by"):

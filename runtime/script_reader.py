@@ -88,6 +88,41 @@ class ScriptReader:
     def error(self, message: str, where: Location, path: str) -> None:
         self.sink.add(message, where, path)
 
+    def one_action(
+        self,
+        item: CommentedMap,
+        path: str,
+        noun: str,
+        actions: tuple[str, ...],
+        optional: tuple[str, ...] = (),
+        *,
+        mention: bool = False,
+    ) -> str | None:
+        """The one action an entry of a script names (a fault, a command), with every unknown
+        key reported (`optional`: the other keys it may have, named in the message with
+        `mention`); None (reported) without exactly one action, or without exactly one of
+        `at` (a time) and `when` (a condition)."""
+        where = self.at(item.lc.line, item.lc.col)
+        listed = ", ".join(actions)
+        extra = f", and may have {' and '.join(optional)}" if mention and optional else ""
+        for key in item:
+            if key not in (*actions, "at", "when", *optional):
+                self.error(
+                    f"unknown key '{key}' (a {noun} has at or when, and one of {listed}{extra})",
+                    self.key_at(item, str(key)),
+                    path,
+                )
+        found = [str(k) for k in item if k in actions]
+        if len(found) != 1:
+            self.error(f"a {noun} needs exactly one of {listed}", where, path)
+            return None
+        if ("at" in item) == ("when" in item):
+            self.error(
+                f"a {noun} needs exactly one of at (a time) or when (a condition)", where, path
+            )
+            return None
+        return found[0]
+
     def duration(self, mapping: CommentedMap, key: str, path: str) -> float | None:
         if key == "at" and _ZERO.match(str(mapping[key])):
             return 0.0  # a fault may fire at the start
