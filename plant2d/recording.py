@@ -9,9 +9,11 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from seqplan.plant2d.render_image import GifRecorder, draw_png
-from seqplan.plant2d.world import World
+if TYPE_CHECKING:  # the command line reads RECORD_EVERY without loading Pillow or pymunk
+    from seqplan.plant2d.render_image import GifRecorder
+    from seqplan.plant2d.world import World
 
 RECORD_EVERY = 12
 """World steps between two frames of an animation: 0.1 s at the default 1/120 s step."""
@@ -36,7 +38,11 @@ class Pictures:
         self.snapshot = None if snapshot is None else Path(snapshot)
         self.record = None if record is None else Path(record)
         self.every_steps = every_steps
-        self._recorder = GifRecorder() if record is not None else None
+        self._recorder: GifRecorder | None = None
+        if record is not None:
+            from seqplan.plant2d.render_image import GifRecorder
+
+            self._recorder = GifRecorder()
         self._last = -every_steps
 
     def frame(self, world: World) -> None:
@@ -46,6 +52,8 @@ class Pictures:
 
     def save(self, world: World) -> None:
         """The snapshot (the last frame) and the animation, which ends on that frame too."""
+        from seqplan.plant2d.render_image import draw_png
+
         scene = world.scene()
         if self.snapshot is not None:
             draw_png(scene, self.snapshot)

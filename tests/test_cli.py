@@ -8,6 +8,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parent.parent
 SEQPLAN = Path(sys.executable).parent / "seqplan"
 
@@ -246,3 +248,37 @@ def test_check_unknown_or_unsupported_property_exits_2() -> None:
         "never_both": "holds",
         "not_home_loaded": "violated",
     }
+
+
+LIGHT_COMMANDS = """
+import sys
+from click.testing import CliRunner
+from seqplan.tui.cli import cli
+
+result = CliRunner().invoke(cli, sys.argv[1:])
+assert result.exit_code == 0, result.output
+heavy = ("seqplan.runtime.engine", "seqplan.backends.nusmv.process", "jinja2", "pymunk", "PIL")
+print(" ".join(name for name in heavy if name in sys.modules))
+"""
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["plan", "examples/conveyor.yaml", "--goal", "conveyor.s2"],
+        ["show", "examples/conveyor.yaml"],
+        ["guards", "examples/conveyor_robot.yaml"],
+    ],
+)
+def test_a_command_loads_only_what_it_needs(args: list[str]) -> None:
+    """Start-up is mostly imports: `plan` loads neither the engine, nor NuSMV, nor Jinja2,
+    nor the physics and its pictures (issue 13's start-up target)."""
+    done = subprocess.run(
+        [sys.executable, "-c", LIGHT_COMMANDS, *args],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == ""

@@ -33,7 +33,6 @@ from seqplan.temporal import FBinary, Unary, format_formula
 from seqplan.tui.show import console
 from seqplan.tui.tables import plan_json, step_table
 
-BACKENDS = ("auto", "sat", "nusmv", "nuxmv")
 DEADLOCK = Property(
     "deadlock",
     PropertyKind.INVAR,

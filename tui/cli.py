@@ -28,13 +28,6 @@ import click
 
 from seqplan import __name__ as _package
 from seqplan import scratch
-from seqplan.backends.diagnostics import model_warnings
-from seqplan.backends.guards import extract_guards, guarded
-from seqplan.backends.nusmv.executable import ExecutablePlanner
-from seqplan.backends.nusmv.planner import NusmvPlanner
-from seqplan.backends.nusmv.process import NusmvUserError
-from seqplan.backends.sat import SatPlanner
-from seqplan.backends.smv.generate import check_model, plan_model
 from seqplan.describe import describe_model
 from seqplan.domains import Value
 from seqplan.durations import LONGEST, DurationError, parse_duration
@@ -45,14 +38,15 @@ from seqplan.plant2d.recording import RECORD_EVERY
 from seqplan.protocols import BackendError, Planner
 from seqplan.python_models import load_any_model as load_model
 from seqplan.query import parse_assignment, resolve_predicate
-from seqplan.tui.checks import BACKENDS, Checks, render_checks, select_properties
-from seqplan.tui.guard_tables import render_guards, supervisor_json
 from seqplan.tui.plans import render_plan
-from seqplan.tui.run import RunOptions, journal_model, journal_report, run_model
 from seqplan.tui.show import render_model
 from seqplan.tui.tables import result_json
 
+# Each command imports what only it needs where it runs (the engine, NuSMV, Jinja2, the
+# BDDs, the physics): a `seqplan plan` does not pay for loading `seqplan run`.
+
 PLANNERS = ("sat", "nusmv", "nuxmv")
+CHECK_BACKENDS = ("auto", "sat", "nusmv", "nuxmv")
 
 EXIT_OK = 0
 EXIT_NEGATIVE = 1
@@ -126,13 +120,15 @@ def reports_bad_input(command: F) -> F:
             _report(errors.render())
             count = len(errors)
             _report(f"{count} error{'s' if count != 1 else ''}")
-        except NusmvUserError as error:
-            outcome(EXIT_BAD_INPUT)
-            _report(f"NuSMV rejected the model seqplan generated: {error.message}")
-            _report("This is a bug in seqplan's SMV generation; please report it.")
         except BackendError as error:
             outcome(EXIT_BAD_INPUT)
-            _report(f"error: {error}")
+            from seqplan.backends.nusmv.process import NusmvUserError  # loaded if raised
+
+            if isinstance(error, NusmvUserError):
+                _report(f"NuSMV rejected the model seqplan generated: {error.message}")
+                _report("This is a bug in seqplan's SMV generation; please report it.")
+            else:
+                _report(f"error: {error}")
         except KeyboardInterrupt:  # click would turn it into "Aborted!" and exit code 1
             raise Stopped(signal.SIGINT) from None
         sys.exit(_Outcome.code)
@@ -171,7 +167,11 @@ def _load(path: str, *, guards: bool = True) -> Model:
     """The model, with its extracted guards unless `guards` is off (SEMANTICS §6); guard
     extraction's diagnostics (a forbidden initial state, ...) are bad input too."""
     model = load_model(Path(path))
-    return guarded(model) if guards else model
+    if not guards:
+        return model
+    from seqplan.backends.guards import guarded
+
+    return guarded(model)
 
 
 class _Value(click.Option):
@@ -273,6 +273,9 @@ def cli() -> None:
 @reports_bad_input
 def show(model: str, as_json: bool) -> None:
     """Show a model: resources, variables, transitions, specifications, operations."""
+    from seqplan.backends.diagnostics import model_warnings
+    from seqplan.backends.guards import extract_guards
+
     loaded = load_model(Path(model))
     # its diagnostics: a model that cannot be controlled is bad input
     supervisor = extract_guards(loaded)
@@ -367,9 +370,15 @@ def plan(
 
 def _planner(model: Model, backend: str) -> Planner:
     if backend == "nusmv":
+        from seqplan.backends.nusmv.planner import NusmvPlanner
+
         return NusmvPlanner(model)
     if backend == "nuxmv":
+        from seqplan.backends.nusmv.executable import ExecutablePlanner
+
         return ExecutablePlanner(model)
+    from seqplan.backends.sat import SatPlanner
+
     return SatPlanner(model, explain=True)
 
 
@@ -408,7 +417,7 @@ def _problem(
 )
 @once(
     "--backend",
-    type=click.Choice(BACKENDS),
+    type=click.Choice(CHECK_BACKENDS),
     default="auto",
     show_default=True,
     help="auto: SAT for invariants, NuSMV for CTL and LTL; sat: invariants only;"
@@ -450,6 +459,8 @@ def check(
 
     Checks are open-loop: every transition may happen in any order. With --operations or
     --deadlock, only those checks run, and the properties named with --property."""
+    from seqplan.tui.checks import Checks, render_checks, select_properties
+
     loaded = _load(model, guards=not unguarded)
     chosen = select_properties(loaded, names, operations=operations, deadlock=deadlock)
     checks = Checks(
@@ -505,9 +516,13 @@ def smv(
                     )
                 ]
             )
+        from seqplan.backends.smv.generate import check_model
+
         props = [p for p in loaded.properties if p.from_any == from_any]
         text = check_model(loaded, props, from_any=from_any).text
     else:
+        from seqplan.backends.smv.generate import plan_model
+
         text = plan_model(
             loaded, _problem(loaded, goal_text, assignments, max_steps, None, True)
         ).text
@@ -528,6 +543,9 @@ def smv(
 @reports_bad_input
 def guards(model: str, as_json: bool) -> None:
     """The guards extracted from the resource specifications, per controlled transition."""
+    from seqplan.backends.guards import extract_guards
+    from seqplan.tui.guard_tables import render_guards, supervisor_json
+
     supervisor = extract_guards(load_model(Path(model)))
     if as_json:
         click.echo(json.dumps(supervisor_json(supervisor), indent=2))
@@ -658,6 +676,8 @@ def run(
     resume: str | None,
 ) -> None:
     """Run the cell headless: plan, act, watch, replan, until the intentions are done."""
+    from seqplan.tui.run import RunOptions, journal_model, run_model
+
     if resume is not None and (journal is not None or no_journal):
         raise click.UsageError("--resume goes on writing its journal: not with --journal")
     if journal is not None and no_journal:
@@ -713,6 +733,8 @@ def run(
 @reports_bad_input
 def journal(file: str, kinds: tuple[str, ...], since: str | None, as_json: bool) -> None:
     """Print a run's journal: its events, the operators' commands among them."""
+    from seqplan.tui.run import journal_report
+
     start = None if since is None else _duration(since, "--since")
     journal_report(file, kinds, start, as_json, sys.stdout)
 
