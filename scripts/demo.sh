@@ -64,6 +64,9 @@ step "An operator holds the conveyor's operation, then releases it (a command sc
 step "The gripper knocked off its stand: why not, a maintenance suggestion, confirmed, done" \
     $seqplan run examples/assembly_cell.yaml --virtual \
     --faults docs/examples/gripper_knocked_off.yaml --commands docs/examples/gripper_recovery.yaml
+step "The assembly cell on plant2d, the pymunk cell: bodies on the belt, tools that fall, an operator who walks (drawn to /tmp/seqplan-demo.gif)" \
+    $seqplan run examples/assembly_cell.yaml --plant plant2d --virtual \
+    --record /tmp/seqplan-demo.gif --snapshot /tmp/seqplan-demo.png
 step "The same conveyor built in Python equals the YAML one" \
     .venv/bin/python -c 'import runpy; from seqplan import load_model
 built = runpy.run_path("examples/conveyor.py")["build"]()
