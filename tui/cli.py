@@ -672,6 +672,50 @@ def journal(file: str, kinds: tuple[str, ...], since: str | None, as_json: bool)
     journal_report(file, kinds, start, as_json, sys.stdout)
 
 
+# `seqplan dashboard` ----------------------------------------------------------------------
+
+
+@cli.command()
+@click.argument("model", type=click.Path(dir_okay=False))
+@click.option(
+    "--plant",
+    type=click.Choice(["discrete", "plant2d"]),
+    default="discrete",
+    show_default=True,
+    help="What the engine drives.",
+)
+@click.option("--faults", type=click.Path(dir_okay=False), help="A fault script (YAML).")
+@click.option(
+    "--commissioning",
+    is_flag=True,
+    help="Commissioning mode: the fault menu (f) injects the plant's faults on demand.",
+)
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the plant's delays.")
+@click.option(
+    "--journal",
+    type=click.Path(dir_okay=False),
+    help="Journal the run into FILE (SQLite). Default: a new file in .seqplan/journals/.",
+)
+@click.option("--no-journal", is_flag=True, help="Do not journal the run.")
+@reports_bad_input
+def dashboard(
+    model: str,
+    plant: str,
+    faults: str | None,
+    commissioning: bool,
+    seed: int,
+    journal: str | None,
+    no_journal: bool,
+) -> None:
+    """Run the cell under the operator dashboard: watch, start, cancel, hold, ask why not."""
+    from seqplan.tui.dashboard.launch import DashboardOptions, run_dashboard
+
+    if journal is not None and no_journal:
+        raise click.UsageError("--journal and --no-journal exclude each other")
+    options = DashboardOptions(plant, faults, commissioning, seed, journal, no_journal)
+    sys.exit(run_dashboard(load_model(Path(model)), options))
+
+
 def _duration(text: str, option: str = "--until", longest: float | None = None) -> float:
     try:
         seconds = parse_duration(text, longest=longest)

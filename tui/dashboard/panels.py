@@ -1,0 +1,131 @@
+"""The dashboard's widgets: tables of rows that keep the operator's place when redrawn, the
+plant view, and the planning-times plot."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Protocol
+
+from rich.text import Text
+from textual.widgets import DataTable, Static
+
+from seqplan.plant2d.render_canvas import SceneCanvas
+from seqplan.plant2d.scene import Scene
+from seqplan.tui.dashboard.rows import Row
+
+SPARK = "▁▂▃▄▅▆▇█"
+
+
+class PlantView(Protocol):
+    """What the plant panel draws from: a plant that can describe itself as a scene."""
+
+    def scene(self) -> Scene: ...
+
+
+class RowTable(DataTable[str | Text]):
+    """A table redrawn from `Row`s: the cursor stays on the same key, the `/` filter hides
+    rows, and nothing is redrawn when the rows have not changed."""
+
+    def __init__(self, columns: Sequence[str], *, id: str, follow: bool = False) -> None:
+        super().__init__(id=id, cursor_type="row", zebra_stripes=False)
+        self.column_names = tuple(columns)
+        self.filter_text = ""
+        self.follow = follow
+        """Keep the cursor on the last row (the log)."""
+        self._all: list[Row] = []
+        self._shown: list[Row] = []
+
+    def on_mount(self) -> None:
+        self.add_columns(*self.column_names)
+
+    @property
+    def selected(self) -> str | None:
+        """The key of the row under the cursor."""
+        if not self._shown or not 0 <= self.cursor_row < len(self._shown):
+            return None
+        return self._shown[self.cursor_row].key
+
+    @property
+    def shown(self) -> list[Row]:
+        return list(self._shown)
+
+    def set_filter(self, text: str) -> None:
+        self.filter_text = text
+        self.set_rows(self._all, force=True)
+
+    def set_rows(self, rows: Sequence[Row], *, force: bool = False) -> None:
+        self._all = list(rows)
+        shown = [r for r in self._all if not self.filter_text or r.matches(self.filter_text)]
+        if not force and shown == self._shown:
+            return
+        if not force and self.follow and self._append(shown):
+            return
+        keep = self.selected
+        self._shown = shown
+        self.clear()
+        for row in shown:
+            self.add_row(*row.cells, key=row.key if self.follow else None)
+        if not shown:
+            return
+        if self.follow:
+            self.move_cursor(row=len(shown) - 1)
+            return
+        keys = [r.key for r in shown]
+        self.move_cursor(row=keys.index(keep) if keep in keys else 0, scroll=False)
+
+    def _append(self, shown: list[Row]) -> bool:
+        """A log that only gained rows at the end and lost some at the start is changed in
+        place (its rows' keys are unique); False when it changed otherwise."""
+        old = self._shown
+        if not old or not shown:
+            return False
+        keys = [r.key for r in old]
+        if shown[0].key not in keys:
+            return False
+        start = keys.index(shown[0].key)
+        kept = old[start:]
+        if shown[: len(kept)] != kept:
+            return False
+        for row in old[:start]:
+            self.remove_row(row.key)
+        for row in shown[len(kept) :]:
+            self.add_row(*row.cells, key=row.key)
+        self._shown = shown
+        self.move_cursor(row=len(shown) - 1)
+        return True
+
+
+class PlantPanel(Static):
+    """The plant drawn as a scene when the plant can draw itself, else a note."""
+
+    def __init__(self, plant: PlantView | None, *, id: str) -> None:
+        super().__init__(id=id)
+        self.plant = plant
+
+    def redraw(self) -> None:
+        if self.plant is None:
+            self.update(Text("no plant view (discrete plant)", style="dim italic"))
+            return
+        self.update(SceneCanvas(self.plant.scene()))
+
+
+def sparkline(values: Sequence[float], width: int) -> str:
+    """The latest `width` values as bars, scaled to the largest of them."""
+    shown = list(values)[-width:]
+    if not shown:
+        return ""
+    top = max(shown) or 1.0
+    return "".join(SPARK[min(len(SPARK) - 1, int(v / top * (len(SPARK) - 1)))] for v in shown)
+
+
+class PlanTimes(Static):
+    """Planning times as a sparkline, with the latest and the slowest."""
+
+    def redraw(self, values: Sequence[float]) -> None:
+        if not values:
+            self.update(Text("planning times: none yet", style="dim"))
+            return
+        width = max(10, self.size.width - 34)
+        self.update(
+            f"plans {sparkline(values, width)}  last {values[-1]:.0f} ms, max {max(values):.0f} ms"
+        )
