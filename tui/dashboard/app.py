@@ -8,7 +8,6 @@ goes through `Engine.command` (or `Engine.explain`), so it lands in the journal.
 
 from __future__ import annotations
 
-import asyncio
 from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import ClassVar
@@ -18,9 +17,11 @@ from textual import events
 from textual.app import App, ComposeResult, SystemCommand
 from textual.binding import Binding, BindingType
 from textual.containers import Horizontal, Vertical
+from textual.css.query import NoMatches
 from textual.screen import Screen
 from textual.widget import Widget
 from textual.widgets import Footer, Input, Static, Tab, Tabs
+from textual.worker import Worker, WorkerState
 
 from seqplan.domains import format_value
 from seqplan.errors import ModelErrors
@@ -119,7 +120,9 @@ class Dashboard(App[Summary | None]):
         self.narrow = False
         self.page = "p-intentions"
         self.stopping = False
-        self._engine_task: asyncio.Task[Summary] | None = None
+        self.engine_worker: Worker[Summary] | None = None
+        """The engine's run, a worker of the app: cancelled when the app goes, the engine
+        still brings the cell to rest (SEMANTICS §9)."""
         self._filter_target: RowTable | None = None
         self._log_rows: list[rows.Row] = []
         self._log_seen = 0
@@ -151,30 +154,34 @@ class Dashboard(App[Summary | None]):
         yield Input(placeholder="filter: type, enter keeps it, escape clears it", id="filter")
         yield Footer()
 
+    @property
+    def main_screen(self) -> Screen[object]:
+        """The panels' screen: queried even while a dialog is on top of it."""
+        return self.screen_stack[0]
+
     def on_mount(self) -> None:
         titles = dict(PANELS)
         for pid in titles:
-            self.query_one(f"#{pid}").border_title = titles[pid].split(" ", 1)[1]
-        self.query_one("#p-log").border_subtitle = "following"
-        self.query_one("#filter").display = False
+            self.main_screen.query_one(f"#{pid}").border_title = titles[pid].split(" ", 1)[1]
+        self.main_screen.query_one("#p-log").border_subtitle = "following"
+        self.main_screen.query_one("#filter").display = False
         self.run_worker(self._read_events(), name="events", exclusive=True, group="events")
-        if self._engine_task is None:
-            self._engine_task = asyncio.create_task(self.engine.run(), name="seqplan-engine")
+        self.engine_worker = self.run_worker(self.engine.run(), name="engine", group="engine")
         self.set_interval(1 / self.redraw_hz, self.redraw, name="redraw")
         self._layout(self.size.width, self.size.height)
         self.redraw()
-        self.query_one("#intentions", RowTable).focus()
+        self.main_screen.query_one("#intentions", RowTable).focus()
 
-    def on_resize(self, _event: events.Resize) -> None:
-        self._layout(self.size.width, self.size.height)
+    def on_resize(self, event: events.Resize) -> None:
+        self._layout(event.size.width, event.size.height)
 
     def _layout(self, width: int, height: int) -> None:
         """Side by side when it fits; one panel at a time, as tabs, when it does not."""
         self.narrow = width < NARROW_WIDTH or height < NARROW_HEIGHT
-        self.query_one("#pages").display = self.narrow
+        self.main_screen.query_one("#pages").display = self.narrow
         for pid, _label in PANELS:
-            self.query_one(f"#{pid}").display = not self.narrow or pid == self.page
-        for row in self.query(".row"):
+            self.main_screen.query_one(f"#{pid}").display = not self.narrow or pid == self.page
+        for row in self.main_screen.query(".row"):
             row.display = any(child.display for child in row.children)
 
     def on_tabs_tab_activated(self, event: Tabs.TabActivated) -> None:
@@ -186,9 +193,9 @@ class Dashboard(App[Summary | None]):
         pid = PANELS[number - 1][0]
         self.page = pid
         if self.narrow:
-            self.query_one("#pages", Tabs).active = f"tab-{pid}"
+            self.main_screen.query_one("#pages", Tabs).active = f"tab-{pid}"
         self._layout(self.size.width, self.size.height)
-        tables = self.query_one(f"#{pid}").query(RowTable)
+        tables = self.main_screen.query_one(f"#{pid}").query(RowTable)
         if tables:
             tables.first().focus()
 
@@ -200,10 +207,14 @@ class Dashboard(App[Summary | None]):
 
     def redraw(self) -> None:
         """Every panel from the engine's state and the digest, in one batch."""
+        try:
+            self.main_screen.query_one("#header")
+        except NoMatches:  # the app is closing and its panels are gone: a last timer tick
+            return
         self.redraws += 1
         engine, digest = self.engine, self.digest
         with self.batch_update():
-            self.query_one("#header", Static).update(
+            self.main_screen.query_one("#header", Static).update(
                 rows.header_text(engine, digest, self.commissioning)
             )
             self._banner()
@@ -213,16 +224,16 @@ class Dashboard(App[Summary | None]):
             self._table("steps").set_rows(rows.transition_plan_rows(engine))
             self._table("variables").set_rows(rows.variable_rows(engine, digest))
             self._redraw_log()
-            self.query_one("#plantimes", PlanTimes).redraw(list(digest.plan_times))
-            self.query_one("#plant", PlantPanel).redraw()
+            self.main_screen.query_one("#plantimes", PlanTimes).redraw(list(digest.plan_times))
+            self.main_screen.query_one("#plant", PlantPanel).redraw()
             self._instructions()
         digest.dirty = False
 
     def _table(self, name: str) -> RowTable:
-        return self.query_one(f"#{name}", RowTable)
+        return self.main_screen.query_one(f"#{name}", RowTable)
 
     def _banner(self) -> None:
-        banner = self.query_one("#banner", Static)
+        banner = self.main_screen.query_one("#banner", Static)
         found = rows.problems(self.engine, self.digest)
         banner.display = bool(found)
         banner.set_class(bool(found), "alarm")
@@ -244,7 +255,7 @@ class Dashboard(App[Summary | None]):
         self._table("log").set_rows(self._log_rows)
 
     def _instructions(self) -> None:
-        panel = self.query_one("#instructions", Static)
+        panel = self.main_screen.query_one("#instructions", Static)
         shown = list(self.digest.instructions.values())
         panel.display = bool(shown)
         lines = Text()
@@ -438,7 +449,7 @@ class Dashboard(App[Summary | None]):
         focused = self.focused
         target = focused if isinstance(focused, RowTable) else self._table("log")
         self._filter_target = target
-        box = self.query_one("#filter", Input)
+        box = self.main_screen.query_one("#filter", Input)
         box.value = target.filter_text
         box.display = True
         box.focus()
@@ -452,11 +463,11 @@ class Dashboard(App[Summary | None]):
             self._close_filter(keep=True)
 
     def on_key(self, event: events.Key) -> None:
-        if event.key == "escape" and self.focused is self.query_one("#filter"):
+        if event.key == "escape" and self.focused is self.main_screen.query_one("#filter"):
             self._close_filter(keep=False)
 
     def _close_filter(self, *, keep: bool) -> None:
-        box = self.query_one("#filter", Input)
+        box = self.main_screen.query_one("#filter", Input)
         target = self._filter_target
         box.display = False
         if target is None:
@@ -471,7 +482,9 @@ class Dashboard(App[Summary | None]):
     def action_follow(self) -> None:
         log = self._table("log")
         log.follow = not log.follow
-        self.query_one("#p-log").border_subtitle = "following" if log.follow else "paused"
+        self.main_screen.query_one("#p-log").border_subtitle = (
+            "following" if log.follow else "paused"
+        )
 
     def action_help(self) -> None:
         self.push_screen(TextScreen("seqplan dashboard — help", HELP.splitlines()))
@@ -497,7 +510,7 @@ class Dashboard(App[Summary | None]):
     # quitting ----------------------------------------------------------------------------
 
     async def action_quit(self) -> None:
-        if self._engine_task is None or self._engine_task.done():
+        if self.engine_worker is None or self.engine_worker.is_finished:
             self.exit(self._summary())
             return
         unfinished = [r for r in self.engine.intentions if not r.finished]
@@ -526,15 +539,12 @@ class Dashboard(App[Summary | None]):
         self.run_worker(self._exit_when_stopped(), name="stop")
 
     async def _exit_when_stopped(self) -> None:
-        assert self._engine_task is not None
-        summary = await self._engine_task
-        self.exit(summary)
+        assert self.engine_worker is not None
+        self.exit(await self.engine_worker.wait())
 
     def _summary(self) -> Summary | None:
-        task = self._engine_task
-        if task is None or not task.done() or task.cancelled() or task.exception() is not None:
-            return None
-        return task.result()
+        worker = self.engine_worker
+        return None if worker is None or worker.state is not WorkerState.SUCCESS else worker.result
 
 
 def _log_row(line: LogLine) -> rows.Row:

@@ -70,6 +70,10 @@ class RowTable(DataTable[str | Text]):
         if self.follow:
             self.move_cursor(row=len(shown) - 1)
             return
+        current = [i for i, r in enumerate(shown) if r.current]
+        if current and not self.has_focus:  # a plan: keep what happens now in view
+            self.move_cursor(row=current[0])
+            return
         keys = [r.key for r in shown]
         self.move_cursor(row=keys.index(keep) if keep in keys else 0, scroll=False)
 

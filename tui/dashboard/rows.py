@@ -42,6 +42,8 @@ def badge(state: str) -> Text:
 class Row:
     key: str
     cells: tuple[str | Text, ...]
+    current: bool = False
+    """A plan's step that happens now: the table keeps it in view."""
 
     def matches(self, text: str) -> bool:
         """The `/` filter: a case-insensitive substring of any cell."""
@@ -64,14 +66,19 @@ def _now(engine: Engine) -> float:
 
 def serves(engine: Engine, op: str) -> list[IntentionRun]:
     """The unfinished intention instances an operation works for: those whose goal reads what
-    the operation's effects write, or that have completed it already."""
+    the operation's effects write, or that have completed it already; else, when the current
+    operation plan still needs it, the executing ones (the plan is theirs, jointly)."""
     operation = engine.model.operation(op)
     writes = {a.target for v in operation.variants for a in v.effects}
-    return [
+    found = [
         run
         for run in engine.intentions
         if not run.finished and (writes & variables_of(run.intention.goal) or op in run.completed)
     ]
+    if found or engine.schedule is None or not engine.schedule.needs(op):
+        return found
+    # a step on the way, not in a goal: the operation plan is the executing instances' joint one
+    return [run for run in engine.intentions if run.state == "executing"]
 
 
 def planned(engine: Engine, run: IntentionRun) -> int:
@@ -143,7 +150,8 @@ def operation_plan_rows(engine: Engine) -> list[Row]:
             mark = Text("⏳ after", style="yellow")
         kind = "start" if step.kind is OperationStepKind.START else "complete"
         after = ", ".join(_step_label(plan.steps[j].kind, plan.steps[j].operation) for j in waiting)
-        rows.append(Row(step.operation, (mark, f"{kind} {step.operation}", after)))
+        current = i not in schedule.done and not waiting
+        rows.append(Row(step.operation, (mark, f"{kind} {step.operation}", after), current))
     return rows
 
 
@@ -174,7 +182,8 @@ def transition_plan_rows(engine: Engine) -> list[Row]:
             mark = Text("▶ current", style="bold green")
         else:
             mark = Text("· later", style="dim")
-        rows.append(Row(name, (mark, f"{i + 1}. {name}", timing)))
+        current = i not in progress.done and progress.ready(i)
+        rows.append(Row(name, (mark, f"{i + 1}. {name}", timing), current))
     return rows
 
 

@@ -1,0 +1,286 @@
+"""The operator dashboard (`seqplan dashboard`), driven by Textual's Pilot.
+
+The engine runs in real time on the app's loop (a Textual app cannot run on looptime's
+virtual loop), so the test model's timings are tiny (tests/models/dashboard/: effects in
+50 ms, a 1 s effect timeout) or long where a test needs the cell to stay busy (slow.yaml).
+Every test stops the cell as the operator would and waits for the engine to end.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import os
+import subprocess
+import sys
+from collections.abc import AsyncIterator, Callable
+from contextlib import asynccontextmanager
+from pathlib import Path
+
+from textual.pilot import Pilot
+from textual.widgets import Button
+
+from seqplan.python_models import load_any_model
+from seqplan.runtime import events as ev
+from seqplan.runtime.engine import Summary
+from seqplan.tui.dashboard.app import Dashboard
+from seqplan.tui.dashboard.fault_menu import DiscreteFaults
+from seqplan.tui.dashboard.launch import DashboardOptions, build_cell
+from seqplan.tui.dashboard.panels import RowTable
+from seqplan.tui.dashboard.screens import ConfirmScreen, PickerScreen, TextScreen
+
+ROOT = Path(__file__).resolve().parent.parent
+MODELS = ROOT / "tests" / "models" / "dashboard"
+SEQPLAN = Path(sys.executable).parent / "seqplan"
+WIDE = (160, 50)
+SMALL = (80, 24)
+
+
+class Recorder:
+    """Every event the engine publishes (a bus listener: it sees what the journal sees)."""
+
+    def __init__(self) -> None:
+        self.events: list[ev.Event] = []
+
+    def __call__(self, event: ev.Event) -> None:
+        self.events.append(event)
+
+    def commands(self, action: str) -> list[ev.CommandAnswered]:
+        return [e for e in self.events if isinstance(e, ev.CommandAnswered) and e.command == action]
+
+
+@asynccontextmanager
+async def dashboard(
+    faults: str = "fast.yaml", *, commissioning: bool = False, size: tuple[int, int] = WIDE
+) -> AsyncIterator[tuple[Dashboard, Pilot[Summary | None], Recorder]]:
+    model = load_any_model(MODELS / "line.yaml")
+    cell = build_cell(model, DashboardOptions(faults=str(MODELS / faults), no_journal=True))
+    recorder = Recorder()
+    cell.engine.bus.listen(recorder)
+    app = Dashboard(cell.engine, faults=DiscreteFaults(cell.plant), commissioning=commissioning)
+    async with app.run_test(size=size) as pilot:
+        for button in app.query(Button):
+            button.active_effect_duration = 0
+        yield app, pilot, recorder
+        if app.is_running and not app.stopping:
+            app.stop_cell()
+        await until(pilot, lambda: app.engine_worker is None or app.engine_worker.is_finished)
+
+
+async def until(pilot: Pilot[Summary | None], condition: Callable[[], bool], seconds: float = 10) -> None:
+    """Let the app and the engine run until `condition` holds (fails after `seconds`)."""
+    loop = asyncio.get_running_loop()
+    end = loop.time() + seconds
+    while not condition():
+        assert loop.time() < end, "the condition did not come true in time"
+        await pilot.pause(0.05)
+
+
+def cells(app: Dashboard, table: str) -> list[list[str]]:
+    return [[str(c) for c in row.cells] for row in app.query_one(f"#{table}", RowTable).shown]
+
+
+def state_of(app: Dashboard, label: str) -> str:
+    return next(run.state for run in app.engine.intentions if run.label == label)
+
+
+async def test_the_panels_show_a_run_from_its_events() -> None:
+    async with dashboard() as (app, pilot, _):
+        await until(pilot, lambda: state_of(app, "deliver#1") == "done")
+        await pilot.pause(0.3)  # one more redraw after the last event
+        assert cells(app, "intentions")[0][:3] == ["✔ done", "deliver#1", "1/1"]
+        assert ["· idle", "move", "—", "completed"] in cells(app, "operations")
+        values = {row[1]: row[3].rstrip(" *") for row in cells(app, "variables")}
+        assert values["s2"] == "true" and values["product"] == "s2"
+        log = [row[1] for row in cells(app, "log")]
+        assert "plan_found" in log and "operation_changed" in log
+        header = str(app.query_one("#header").render())
+        assert "line" in header and "running" in header and "COMMISSIONING" not in header
+
+
+async def test_cancel_asks_first_then_the_engine_cancels_the_instance() -> None:
+    async with dashboard("slow.yaml") as (app, pilot, recorder):
+        await until(pilot, lambda: state_of(app, "deliver#1") == "executing")
+        await pilot.press("c")
+        assert isinstance(app.screen, ConfirmScreen)
+        await pilot.press("n")
+        assert not isinstance(app.screen, ConfirmScreen)
+        assert recorder.commands("cancel") == [] and state_of(app, "deliver#1") == "executing"
+        await pilot.press("c")
+        await pilot.click("#yes")
+        await until(pilot, lambda: state_of(app, "deliver#1") == "cancelled")
+        [answer] = recorder.commands("cancel")
+        assert answer.accepted and answer.target == "#1" and answer.by == "operator (dashboard)"
+        await pilot.pause(0.3)
+        assert cells(app, "intentions")[0][0] == "⊘ cancelled"
+
+
+async def test_start_picks_one_of_the_models_intentions() -> None:
+    async with dashboard() as (app, pilot, recorder):
+        await until(pilot, lambda: state_of(app, "deliver#1") == "done")
+        await pilot.press("a")
+        assert isinstance(app.screen, PickerScreen)
+        await pilot.press("a", "g", "a", "enter")  # typed: the list keeps `again` only
+        await until(pilot, lambda: any(r.label == "again#2" for r in app.engine.intentions))
+        [answer] = recorder.commands("start")
+        assert answer.accepted and answer.target == "again"
+        await until(pilot, lambda: cells(app, "intentions")[0][1] == "again#2")
+
+
+async def test_hold_and_release_the_selected_operation() -> None:
+    async with dashboard("slow.yaml") as (app, pilot, recorder):
+        await until(pilot, lambda: app.engine.operation_states["move"] == "executing")
+        await pilot.pause(0.3)
+        await pilot.press("2")  # the operations panel
+        assert app.query_one("#operations", RowTable).selected == "move"
+        await pilot.press("h")
+        assert "move" in app.engine.held
+        await pilot.pause(0.3)
+        assert cells(app, "operations")[0][0] == "⏸ held"
+        await pilot.press("h")
+        assert "move" not in app.engine.held
+        assert [c.command for c in recorder.events if isinstance(c, ev.CommandAnswered)] == [
+            "hold",
+            "release",
+        ]
+
+
+async def test_why_not_shows_the_engines_answer() -> None:
+    async with dashboard("slow.yaml") as (app, pilot, recorder):
+        await until(pilot, lambda: state_of(app, "deliver#1") == "executing")
+        await pilot.pause(0.3)
+        await pilot.press("2", "w")
+        assert isinstance(app.screen, TextScreen)
+        explained = [e for e in recorder.events if isinstance(e, ev.Explained)]
+        assert explained[-1].subject == "operation move"
+        body = "\n".join(app.screen.lines)
+        assert body == "\n".join(app.engine.why_not("move").lines())
+        assert "its goal does not hold yet: conveyor.s2" in body
+        await pilot.press("escape")
+        assert not isinstance(app.screen, TextScreen)
+        steps = app.query_one("#steps", RowTable)
+        assert steps.selected == "conveyor.depart"  # the plan's step that happens now
+        steps.focus()
+        await pilot.press("w")
+        assert isinstance(app.screen, TextScreen)
+        assert app.screen.lines[0] == app.engine.why_not("conveyor.depart").lines()[0]
+        assert "the plan waits for the world to do it" in app.screen.lines[1]
+        assert explained != [e for e in recorder.events if isinstance(e, ev.Explained)]
+
+
+async def test_a_correction_is_confirmed_then_sent() -> None:
+    async with dashboard("slow.yaml") as (app, pilot, recorder):
+        await until(pilot, lambda: state_of(app, "deliver#1") == "executing")
+        await pilot.press("e")
+        assert isinstance(app.screen, PickerScreen)
+        names = [value for value, _ in app.screen.choices]
+        assert names == ["conveyor.between", "product"]  # estimated and decision only
+        await pilot.press("b", "e", "t", "enter")
+        await pilot.press(*"true", "enter")  # the current value is selected: typing replaces it
+        assert isinstance(app.screen, ConfirmScreen)
+        assert "conveyor.between := true (was false)" in app.screen.question
+        await pilot.press("y")
+        [answer] = recorder.commands("correct")
+        assert answer.accepted and answer.target == "conveyor.between=True"
+        assert answer.changed == ("conveyor.between := true",)
+        assert any(
+            isinstance(e, ev.StateChanged) and e.changes == {"conveyor.between": True}
+            for e in recorder.events
+        )
+
+
+async def test_an_injected_fault_shows_as_an_error_with_a_suggestion_confirmed_by_d() -> None:
+    async with dashboard("steady.yaml", commissioning=True) as (app, pilot, recorder):
+        header = str(app.query_one("#header").render())
+        assert "COMMISSIONING" in header
+        await until(pilot, lambda: state_of(app, "deliver#1") == "executing")
+        await until(pilot, lambda: "faults" in app.export_screenshot())  # the footer's key
+        await pilot.press("f")
+        assert isinstance(app.screen, PickerScreen)
+        await pilot.press(*"drop", "down", "enter")  # drop depart, drop arrive: the second
+        assert [f.action for f in app.fault_target.plant.fired] == ["drop"]  # type: ignore[union-attr]
+        await until(pilot, lambda: bool(app.engine.suggestions), seconds=15)
+        await pilot.pause(0.3)
+        banner = str(app.query_one("#banner").render())
+        assert "operation move" in banner
+        assert "carry the product to the end of the belt by hand" in banner
+        await pilot.press("d")
+        assert isinstance(app.screen, ConfirmScreen) and "conveyor.carry" in app.screen.question
+        await pilot.press("y")
+        [answer] = recorder.commands("confirm")
+        assert answer.accepted and answer.target == "conveyor.carry"
+        await until(pilot, lambda: state_of(app, "deliver#1") == "done", seconds=15)
+
+
+async def test_no_fault_menu_without_commissioning() -> None:
+    async with dashboard() as (app, pilot, _):
+        await until(pilot, lambda: state_of(app, "deliver#1") != "waiting")
+        await pilot.press("f")
+        assert not isinstance(app.screen, PickerScreen)
+        shown = {key for key, b in app.active_bindings.items() if b.binding.show and b.enabled}
+        assert "f" not in shown and "c" in shown
+        await until(pilot, lambda: "cancel" in app.export_screenshot())  # the footer is drawn
+        assert "faults" not in app.export_screenshot()
+
+
+async def test_quit_asks_while_intentions_run_and_stops_the_cell() -> None:
+    async with dashboard("slow.yaml") as (app, pilot, _):
+        await until(pilot, lambda: state_of(app, "deliver#1") == "executing")
+        await pilot.press("q")
+        assert isinstance(app.screen, ConfirmScreen) and "deliver#1" in app.screen.question
+        await pilot.press("n")
+        assert app.is_running and not app.stopping
+        await pilot.press("q", "y")
+        await until(pilot, lambda: not app.is_running)
+    summary = app.return_value
+    assert summary is not None and summary.end_reason == "stopped from the dashboard"
+    assert [i.state for i in summary.intentions] == ["cancelled"]
+    assert app.engine.runner.state["conveyor.motor"] is False  # brought to rest
+
+
+async def test_small_and_large_terminals() -> None:
+    async with dashboard(size=SMALL) as (app, pilot, _):
+        await pilot.pause(0.3)
+        assert app.narrow and app.query_one("#pages").display
+        shown = [p.id for p in app.query(".panel") if p.display]
+        assert shown == ["p-intentions"]
+        await pilot.press("6")
+        assert [p.id for p in app.query(".panel") if p.display] == ["p-log"]
+        await pilot.resize_terminal(*WIDE)
+        await pilot.pause(0.3)
+        assert not app.narrow and not app.query_one("#pages").display
+        assert len([p for p in app.query(".panel") if p.display]) == 6
+        assert "Intentions" in app.export_screenshot() and "Log" in app.export_screenshot()
+
+
+async def test_an_event_flood_does_not_flood_the_screen() -> None:
+    async with dashboard("slow.yaml") as (app, pilot, _):
+        await until(pilot, lambda: app.digest.started)
+        loop = asyncio.get_running_loop()
+        before, started = app.redraws, loop.time()
+        for n in range(10_000):
+            app.engine.bus.publish(ev.OperationBlocked(float(n), operation="move", reason="x"))
+            if n % 1000 == 0:
+                await pilot.pause()  # the engine and the app's reader get their turns
+        await until(pilot, lambda: app.digest.events >= 10_000 or app.digest.dropped > 0)
+        await pilot.pause(0.3)
+        elapsed = loop.time() - started
+        redraws = app.redraws - before
+        assert redraws <= elapsed * app.redraw_hz + 2
+        assert app.digest.events + app.digest.dropped >= 10_000
+        assert cells(app, "log")[-1][2] == "operation move blocked: x"
+
+
+def test_a_model_that_does_not_load_exits_2_with_its_located_errors() -> None:
+    env = {k: v for k, v in os.environ.items() if k != "COLUMNS"}
+    done = subprocess.run(
+        [str(SEQPLAN), "dashboard", "examples/errors/typos.yaml"],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        check=False,
+        env=env,
+        timeout=60,
+    )
+    assert done.returncode == 2
+    assert "typos.yaml:" in done.stderr and "error" in done.stderr
+    assert done.stdout == ""  # no screen was opened
