@@ -66,7 +66,9 @@ async def dashboard(
         await until(pilot, lambda: app.engine_worker is None or app.engine_worker.is_finished)
 
 
-async def until(pilot: Pilot[Summary | None], condition: Callable[[], bool], seconds: float = 10) -> None:
+async def until(
+    pilot: Pilot[Summary | None], condition: Callable[[], bool], seconds: float = 10
+) -> None:
     """Let the app and the engine run until `condition` holds (fails after `seconds`)."""
     loop = asyncio.get_running_loop()
     end = loop.time() + seconds
