@@ -31,6 +31,7 @@ from seqplan.tui.dashboard.screens import ConfirmScreen, PickerScreen, TextScree
 ROOT = Path(__file__).resolve().parent.parent
 MODELS = ROOT / "tests" / "models" / "dashboard"
 SEQPLAN = Path(sys.executable).parent / "seqplan"
+AppPilot = Pilot[Summary | None]
 WIDE = (160, 50)
 SMALL = (80, 24)
 
@@ -51,7 +52,7 @@ class Recorder:
 @asynccontextmanager
 async def dashboard(
     faults: str = "fast.yaml", *, commissioning: bool = False, size: tuple[int, int] = WIDE
-) -> AsyncIterator[tuple[Dashboard, Pilot[Summary | None], Recorder]]:
+) -> AsyncIterator[tuple[Dashboard, AppPilot, Recorder]]:
     model = load_any_model(MODELS / "line.yaml")
     cell = build_cell(model, DashboardOptions(faults=str(MODELS / faults), no_journal=True))
     recorder = Recorder()
@@ -66,9 +67,7 @@ async def dashboard(
         await until(pilot, lambda: app.engine_worker is None or app.engine_worker.is_finished)
 
 
-async def until(
-    pilot: Pilot[Summary | None], condition: Callable[[], bool], seconds: float = 10
-) -> None:
+async def until(pilot: AppPilot, condition: Callable[[], bool], seconds: float = 10) -> None:
     """Let the app and the engine run until `condition` holds (fails after `seconds`)."""
     loop = asyncio.get_running_loop()
     end = loop.time() + seconds
