@@ -19,13 +19,14 @@ from pathlib import Path
 from textual.pilot import Pilot
 from textual.widgets import Button
 
+from seqplan.plant2d.scene import Circle, Item, Polygon, Scene
 from seqplan.python_models import load_any_model
 from seqplan.runtime import events as ev
 from seqplan.runtime.engine import Summary
 from seqplan.tui.dashboard.app import Dashboard
 from seqplan.tui.dashboard.fault_menu import DiscreteFaults
 from seqplan.tui.dashboard.launch import DashboardOptions, build_cell
-from seqplan.tui.dashboard.panels import RowTable
+from seqplan.tui.dashboard.panels import PlantView, RowTable
 from seqplan.tui.dashboard.screens import ConfirmScreen, PickerScreen, TextScreen
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -51,13 +52,22 @@ class Recorder:
 
 @asynccontextmanager
 async def dashboard(
-    faults: str = "fast.yaml", *, commissioning: bool = False, size: tuple[int, int] = WIDE
+    faults: str = "fast.yaml",
+    *,
+    commissioning: bool = False,
+    size: tuple[int, int] = WIDE,
+    plant_view: PlantView | None = None,
 ) -> AsyncIterator[tuple[Dashboard, AppPilot, Recorder]]:
     model = load_any_model(MODELS / "line.yaml")
     cell = build_cell(model, DashboardOptions(faults=str(MODELS / faults), no_journal=True))
     recorder = Recorder()
     cell.engine.bus.listen(recorder)
-    app = Dashboard(cell.engine, faults=DiscreteFaults(cell.plant), commissioning=commissioning)
+    app = Dashboard(
+        cell.engine,
+        plant_view=plant_view,
+        faults=DiscreteFaults(cell.plant),
+        commissioning=commissioning,
+    )
     async with app.run_test(size=size) as pilot:
         for button in app.query(Button):
             button.active_effect_duration = 0
@@ -249,8 +259,66 @@ async def test_small_and_large_terminals() -> None:
         await pilot.resize_terminal(*WIDE)
         await pilot.pause(0.3)
         assert not app.narrow and not app.query_one("#pages").display
-        assert len([p for p in app.query(".panel") if p.display]) == 6
+        shown = [p.id for p in app.query(".panel") if p.display]
+        assert shown == ["p-intentions", "p-operations", "p-plan", "p-values", "p-log"]
         assert "Intentions" in app.export_screenshot() and "Log" in app.export_screenshot()
+        await pilot.resize_terminal(*SMALL)
+        await pilot.press("4")  # the plant's tab says why it is empty
+        assert "no plant view (discrete plant)" in str(app.query_one("#plant").render())
+
+
+class Picture:
+    """A plant that draws itself (as plant2d's world will): a belt, a product, a sensor."""
+
+    def __init__(self) -> None:
+        self.calls = 0
+
+    def scene(self) -> Scene:
+        self.calls += 1
+        belt = Polygon(((0.5, 1.0), (5.5, 1.0), (5.5, 1.4), (0.5, 1.4)))
+        product = Polygon(((1.0, 1.4), (1.6, 1.4), (1.6, 1.9), (1.0, 1.9)))
+        return Scene(
+            1.0,
+            (0.0, 0.0, 6.0, 4.0),
+            (
+                Item("belt", "belt", belt, active=True),
+                Item("product", "p1", product, label="p1"),
+                Item("sensor", "eye", Circle((5.3, 2.2), 0.1), active=True),
+            ),
+        )
+
+
+async def test_the_plant_panel_draws_the_plants_scene() -> None:
+    picture = Picture()
+    async with dashboard(plant_view=picture) as (app, pilot, _):
+        await pilot.pause(0.5)
+        assert app.query_one("#p-plant").display and picture.calls > 0
+        screen = app.export_screenshot()
+        assert "no plant view" not in screen and "p1" in screen
+        assert any("\u2800" < ch <= "\u28ff" for ch in screen)  # the canvas's braille dots
+
+
+async def test_the_filter_narrows_the_focused_list() -> None:
+    async with dashboard() as (app, pilot, _):
+        await until(pilot, lambda: state_of(app, "deliver#1") == "done")
+        await pilot.pause(0.3)
+        await pilot.press("6", "slash", *"plan_found", "enter")
+        kinds = {row[1] for row in cells(app, "log")}
+        assert kinds == {"plan_found"}
+        assert "filter: plan_found" in (app.query_one("#p-log").border_subtitle or "")
+        await pilot.press("slash", "escape")
+        assert len({row[1] for row in cells(app, "log")}) > 1
+
+
+async def test_help_lists_the_keys() -> None:
+    async with dashboard() as (app, pilot, _):
+        await pilot.press("question_mark")
+        assert isinstance(app.screen, TextScreen)
+        text = "\n".join(app.screen.lines)
+        for key in ("c  cancel", "w  why not?", "e  correct", "d  done", "q  quit"):
+            assert key in text
+        await pilot.press("escape")
+        assert not isinstance(app.screen, TextScreen)
 
 
 async def test_an_event_flood_does_not_flood_the_screen() -> None:
@@ -271,10 +339,10 @@ async def test_an_event_flood_does_not_flood_the_screen() -> None:
         assert cells(app, "log")[-1][2] == "operation move blocked: x"
 
 
-def test_a_model_that_does_not_load_exits_2_with_its_located_errors() -> None:
+def seqplan(*args: str) -> subprocess.CompletedProcess[str]:
     env = {k: v for k, v in os.environ.items() if k != "COLUMNS"}
-    done = subprocess.run(
-        [str(SEQPLAN), "dashboard", "examples/errors/typos.yaml"],
+    return subprocess.run(
+        [str(SEQPLAN), *args],
         capture_output=True,
         text=True,
         cwd=ROOT,
@@ -282,6 +350,17 @@ def test_a_model_that_does_not_load_exits_2_with_its_located_errors() -> None:
         env=env,
         timeout=60,
     )
+
+
+def test_a_model_that_does_not_load_exits_2_with_its_located_errors() -> None:
+    done = seqplan("dashboard", "examples/errors/typos.yaml")
     assert done.returncode == 2
     assert "typos.yaml:" in done.stderr and "error" in done.stderr
     assert done.stdout == ""  # no screen was opened
+
+
+def test_plant2d_is_refused_until_it_is_built() -> None:
+    done = seqplan("dashboard", "examples/conveyor_robot.yaml", "--plant", "plant2d")
+    assert done.returncode == 2
+    assert "--plant plant2d is not available in this build" in done.stderr
+    assert done.stdout == ""

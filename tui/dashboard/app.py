@@ -135,7 +135,7 @@ class Dashboard(App[Summary | None]):
         yield Tabs(*(Tab(label, id=f"tab-{pid}") for pid, label in PANELS), id="pages")
         with Horizontal(classes="row", id="row-a"):
             with Vertical(classes="panel", id="p-intentions"):
-                yield RowTable(("state", "instance", "ops", "age", "why"), id="intentions")
+                yield RowTable(("state", "instance", "ops", "in state", "why"), id="intentions")
             with Vertical(classes="panel", id="p-operations"):
                 yield RowTable(("state", "operation", "for", "why"), id="operations")
         with Horizontal(classes="row", id="row-b"):
@@ -176,11 +176,15 @@ class Dashboard(App[Summary | None]):
         self._layout(event.size.width, event.size.height)
 
     def _layout(self, width: int, height: int) -> None:
-        """Side by side when it fits; one panel at a time, as tabs, when it does not."""
+        """Side by side when it fits (without the plant panel when the plant draws nothing:
+        the plan takes its room); one panel at a time, as tabs, when it does not fit."""
         self.narrow = width < NARROW_WIDTH or height < NARROW_HEIGHT
         self.main_screen.query_one("#pages").display = self.narrow
         for pid, _label in PANELS:
-            self.main_screen.query_one(f"#{pid}").display = not self.narrow or pid == self.page
+            shown = (
+                pid == self.page if self.narrow else pid != "p-plant" or self.plant_view is not None
+            )
+            self.main_screen.query_one(f"#{pid}").display = shown
         for row in self.main_screen.query(".row"):
             row.display = any(child.display for child in row.children)
 
