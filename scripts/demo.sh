@@ -69,3 +69,13 @@ step "The same conveyor built in Python equals the YAML one" \
 built = runpy.run_path("examples/conveyor.py")["build"]()
 print("equal:", built == load_model("examples/conveyor.yaml"))'
 expect 2 "Mistakes are reported all at once, located" $seqplan show examples/errors/typos.yaml
+# The tour ends at the operator's station: the dashboard when there is a terminal to show it
+# in, else (CI, a pipe) the same cell headless, with its summary.
+if [ -t 0 ] && [ -t 1 ]; then
+    title "The operator dashboard on the assembly cell (? help, f faults, q quits)"
+    printf '$ %s\n' "$seqplan dashboard examples/assembly_cell.yaml --commissioning"
+    $seqplan dashboard examples/assembly_cell.yaml --commissioning
+else
+    step "The assembly cell headless (no terminal for the dashboard)" \
+        $seqplan run examples/assembly_cell.yaml --virtual
+fi
