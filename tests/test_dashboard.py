@@ -57,8 +57,9 @@ async def dashboard(
     commissioning: bool = False,
     size: tuple[int, int] = WIDE,
     plant_view: PlantView | None = None,
+    model_file: str = "line.yaml",
 ) -> AsyncIterator[tuple[Dashboard, AppPilot, Recorder]]:
-    model = load_any_model(MODELS / "line.yaml")
+    model = load_any_model(MODELS / model_file)
     cell = build_cell(model, DashboardOptions(faults=str(MODELS / faults), no_journal=True))
     recorder = Recorder()
     cell.engine.bus.listen(recorder)
@@ -220,6 +221,20 @@ async def test_an_injected_fault_shows_as_an_error_with_a_suggestion_confirmed_b
         [answer] = recorder.commands("confirm")
         assert answer.accepted and answer.target == "conveyor.carry"
         await until(pilot, lambda: state_of(app, "deliver#1") == "done", seconds=15)
+
+
+async def test_a_work_instruction_is_shown_and_acknowledged() -> None:
+    async with dashboard("person.yaml", model_file="station.yaml") as (app, pilot, recorder):
+        await until(pilot, lambda: bool(app.digest.instructions))
+        await pilot.pause(0.3)
+        shown = str(app.query_one("#instructions").render())
+        assert "put the product on the belt" in shown and "[k] done" in shown
+        await pilot.press("k")
+        [answer] = recorder.commands("ack")
+        assert answer.accepted and answer.target == "worker.place"
+        await until(pilot, lambda: state_of(app, "load#1") == "done")  # not 40 s later
+        await pilot.pause(0.3)
+        assert not app.query_one("#instructions").display
 
 
 async def test_no_fault_menu_without_commissioning() -> None:

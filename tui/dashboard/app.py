@@ -39,8 +39,6 @@ REDRAW_HZ = 6.0
 """Redraws per second, however many events arrive."""
 SUBSCRIPTION_SIZE = 2000
 """Events the engine queues for the dashboard before it drops (and counts) the rest."""
-LOG_SHOWN = 400
-"""The newest log lines in the log panel (the filter searches these)."""
 NARROW_WIDTH = 120
 NARROW_HEIGHT = 34
 """Below either, the panels become tabs."""
@@ -231,7 +229,6 @@ class Dashboard(App[Summary | None]):
             self.main_screen.query_one("#plantimes", PlanTimes).redraw(list(digest.plan_times))
             self.main_screen.query_one("#plant", PlantPanel).redraw()
             self._instructions()
-        digest.dirty = False
 
     def _table(self, name: str) -> RowTable:
         return self.main_screen.query_one(f"#{name}", RowTable)
@@ -255,7 +252,7 @@ class Dashboard(App[Summary | None]):
     def _redraw_log(self) -> None:
         if self.digest.events != self._log_seen:
             self._log_seen = self.digest.events
-            self._log_rows = [_log_row(line) for line in list(self.digest.log)[-LOG_SHOWN:]]
+            self._log_rows = [_log_row(line) for line in self.digest.log]
         self._table("log").set_rows(self._log_rows)
 
     def _instructions(self) -> None:
@@ -282,7 +279,6 @@ class Dashboard(App[Summary | None]):
             title=command.describe(),
             severity="information" if answer.accepted else "error",
         )
-        self.digest.dirty = True
         return answer
 
     def _selected(self, name: str) -> str | None:

@@ -1,8 +1,8 @@
 """What the dashboard keeps of the event stream between redraws.
 
 Folding an event is cheap (no widget is touched), so a flood of events costs the UI nothing
-but this; the panels are redrawn from the digest at the app's steady rate, and only when
-`dirty` says something arrived.
+but this; the panels are redrawn from the digest and the engine's state at the app's steady
+rate, and a table whose rows did not change is not touched.
 """
 
 from __future__ import annotations
@@ -13,8 +13,8 @@ from dataclasses import dataclass
 from seqplan.runtime import events as ev
 from seqplan.tui.run import describe
 
-LOG_LINES = 2000
-"""Log lines kept (the oldest go first)."""
+LOG_LINES = 500
+"""Log lines kept, and shown in the log panel (the oldest go first)."""
 PLAN_TIMES = 60
 """Planning times kept for the plot."""
 FLASH_SECONDS = 1.5
@@ -27,22 +27,7 @@ class LogLine:
     """Counts the lines from 1: a line's key in the log table."""
     at: float
     kind: str
-    subject: str
-    """The resource, operation, intention or variable it concerns (for the filter)."""
     text: str
-
-
-def subject_of(event: ev.Event) -> str:
-    """What an event concerns, for filtering the log by resource or name."""
-    for name in ("operation", "intention", "resource", "effect", "subject", "transition"):
-        value = getattr(event, name, "")
-        if value:
-            return str(value)
-    if isinstance(event, ev.StateChanged):
-        return " ".join(event.changes)
-    if isinstance(event, ev.CommandAnswered):
-        return event.target
-    return ""
 
 
 class Digest:
@@ -61,15 +46,9 @@ class Digest:
         self.dropped = 0
         self.started = False
         self.stopped: str | None = None
-        self.last_answer: ev.CommandAnswered | None = None
-        self.now = 0.0
-        """The latest event's time."""
-        self.dirty = True
 
     def fold(self, event: ev.Event) -> None:
         self.events += 1
-        self.dirty = True
-        self.now = max(self.now, event.at)
         if isinstance(event, ev.StateChanged):
             for name in event.changes:
                 self.changed_at[name] = event.at
@@ -87,11 +66,9 @@ class Digest:
             self.started = True
         elif isinstance(event, ev.EngineStopped):
             self.stopped = event.reason
-        elif isinstance(event, ev.CommandAnswered):
-            self.last_answer = event
         line = describe(event)
         if line is not None:
-            self.log.append(LogLine(self.events, event.at, event.kind, subject_of(event), line))
+            self.log.append(LogLine(self.events, event.at, event.kind, line))
 
     def _work_seen(self, effect: str) -> None:
         """An instruction is done once the work it expects first has been seen."""

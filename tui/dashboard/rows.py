@@ -7,7 +7,6 @@ an operation, a transition, or a variable.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
 from dataclasses import dataclass
 
 from rich.text import Text
@@ -300,7 +299,3 @@ def suggested_steps(engine: Engine) -> list[tuple[str, str]]:
             if step not in engine.awaiting:
                 seen.setdefault(step, text)
     return list(seen.items())
-
-
-def first_of(rows: Iterable[Row]) -> str | None:
-    return next((r.key for r in rows), None)
