@@ -215,6 +215,11 @@ async def test_an_injected_fault_shows_as_an_error_with_a_suggestion_confirmed_b
         banner = str(app.query_one("#banner").render())
         assert "operation move" in banner
         assert "carry the product to the end of the belt by hand" in banner
+        if app.engine.runner.failed_names:  # `x` offers the failed effect (escape: keep it)
+            await pilot.press("x")
+            assert isinstance(app.screen, PickerScreen)
+            assert [v for v, _ in app.screen.choices] == ["conveyor.arrive"]
+            await pilot.press("escape")
         await pilot.press("d")
         assert isinstance(app.screen, ConfirmScreen) and "conveyor.carry" in app.screen.question
         await pilot.press("y")

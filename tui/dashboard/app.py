@@ -62,6 +62,7 @@ Keys (also in the footer; ctrl+p opens the command palette)
   e  correct an estimated or decision variable (asks first)
   d  done: confirm a suggested maintenance step you did by hand (asks first)
   k  acknowledge your work instruction as done
+  x  clear a failed effect: the planners may use it again
   p  pause the cell (no new controlled steps), or resume it
   f  fault menu (only with --commissioning)
   /  filter the focused list; escape clears the filter
@@ -87,6 +88,7 @@ class Dashboard(App[Summary | None]):
         Binding("e", "correct", "edit value"),
         Binding("d", "done", "done"),
         Binding("k", "ack", "ack"),
+        Binding("x", "clear_effect", "clear effect", show=False),
         Binding("p", "pause", "pause", show=False),
         Binding("f", "faults", "faults"),
         Binding("slash", "filter", "filter"),
@@ -419,6 +421,19 @@ class Dashboard(App[Summary | None]):
         else:
             self.push_screen(PickerScreen("Which work is done?", work), acked)
 
+    def action_clear_effect(self) -> None:
+        failed = rows.failed_effects(self.engine)
+        if not failed:
+            self.notify("no effect has failed", severity="warning")
+            return
+
+        def picked(effect: str | None) -> None:
+            if effect is not None:
+                self.send(Command(Action.CLEAR, effect, by=BY, why="from the dashboard"))
+
+        choices = [(name, f"{name} (plan with it again)") for name in failed]
+        self.push_screen(PickerScreen("Clear which failed effect?", choices), picked)
+
     def action_pause(self) -> None:
         action = Action.RESUME if self.engine.paused is not None else Action.PAUSE
         self.send(Command(action, CELL, by=BY, why="from the dashboard"))
@@ -499,6 +514,7 @@ class Dashboard(App[Summary | None]):
             ("Correct a variable", "estimated or decision", self.action_correct),
             ("Confirm a maintenance step", "done by hand", self.action_done),
             ("Acknowledge a work instruction", "", self.action_ack),
+            ("Clear a failed effect", "plan with it again", self.action_clear_effect),
             ("Pause or resume the cell", "", self.action_pause),
             ("Quit", "stop the cell cleanly", self.action_quit),
         ]

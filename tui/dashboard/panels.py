@@ -7,6 +7,7 @@ from collections.abc import Sequence
 from typing import Protocol
 
 from rich.text import Text
+from textual.coordinate import Coordinate
 from textual.widgets import DataTable, Static
 
 from seqplan.plant2d.render_canvas import SceneCanvas
@@ -60,6 +61,8 @@ class RowTable(DataTable[str | Text]):
             return
         if not force and self.follow and self._append(shown):
             return
+        if not force and self._in_place(shown):
+            return
         keep = self.selected
         self._shown = shown
         self.clear()
@@ -76,6 +79,22 @@ class RowTable(DataTable[str | Text]):
             return
         keys = [r.key for r in shown]
         self.move_cursor(row=keys.index(keep) if keep in keys else 0, scroll=False)
+
+    def _in_place(self, shown: list[Row]) -> bool:
+        """The same rows in the same order with other values: the changed cells are updated
+        where they are, so the operator's scroll position and cursor stay put."""
+        old = self._shown
+        if [r.key for r in old] != [r.key for r in shown]:
+            return False
+        for i, (before, after) in enumerate(zip(old, shown, strict=True)):
+            for j, (a, b) in enumerate(zip(before.cells, after.cells, strict=True)):
+                if a != b:
+                    self.update_cell_at(Coordinate(i, j), b)
+        self._shown = shown
+        current = [i for i, r in enumerate(shown) if r.current]
+        if current and not self.has_focus:
+            self.move_cursor(row=current[0])
+        return True
 
     def _append(self, shown: list[Row]) -> bool:
         """A log that only gained rows at the end and lost some at the start is changed in
