@@ -20,7 +20,7 @@ from textual.containers import Horizontal, Vertical
 from textual.css.query import NoMatches
 from textual.screen import Screen
 from textual.widget import Widget
-from textual.widgets import Footer, Input, Static, Tab, Tabs
+from textual.widgets import Footer, Input, Tab, Tabs
 from textual.worker import Worker, WorkerState
 
 from seqplan.domains import format_value
@@ -32,7 +32,7 @@ from seqplan.runtime.why_not import UnknownSubject
 from seqplan.tui.dashboard import rows
 from seqplan.tui.dashboard.digest import Digest, LogLine
 from seqplan.tui.dashboard.fault_menu import FaultTarget, menu
-from seqplan.tui.dashboard.panels import PlanTimes, PlantPanel, PlantView, RowTable
+from seqplan.tui.dashboard.panels import Line, Note, PlanTimes, PlantPanel, PlantView, RowTable
 from seqplan.tui.dashboard.screens import AskScreen, ConfirmScreen, PickerScreen, TextScreen
 
 REDRAW_HZ = 6.0
@@ -130,8 +130,8 @@ class Dashboard(App[Summary | None]):
     # layout ------------------------------------------------------------------------------
 
     def compose(self) -> ComposeResult:
-        yield Static(id="header")
-        yield Static(id="banner")
+        yield Line(id="header")
+        yield Note(id="banner")
         yield Tabs(*(Tab(label, id=f"tab-{pid}") for pid, label in PANELS), id="pages")
         with Horizontal(classes="row", id="row-a"):
             with Vertical(classes="panel", id="p-intentions"):
@@ -150,7 +150,7 @@ class Dashboard(App[Summary | None]):
             with Vertical(classes="panel", id="p-log"):
                 yield RowTable(("time", "kind", "event"), id="log", follow=True)
                 yield PlanTimes(id="plantimes")
-        yield Static(id="instructions")
+        yield Note(id="instructions")
         yield Input(placeholder="filter: type, enter keeps it, escape clears it", id="filter")
         yield Footer()
 
@@ -179,14 +179,14 @@ class Dashboard(App[Summary | None]):
         """Side by side when it fits (without the plant panel when the plant draws nothing:
         the plan takes its room); one panel at a time, as tabs, when it does not fit."""
         self.narrow = width < NARROW_WIDTH or height < NARROW_HEIGHT
-        self.main_screen.query_one("#pages").display = self.narrow
+        _show(self.main_screen.query_one("#pages"), self.narrow)
         for pid, _label in PANELS:
             shown = (
                 pid == self.page if self.narrow else pid != "p-plant" or self.plant_view is not None
             )
-            self.main_screen.query_one(f"#{pid}").display = shown
+            _show(self.main_screen.query_one(f"#{pid}"), shown)
         for row in self.main_screen.query(".row"):
-            row.display = any(child.display for child in row.children)
+            _show(row, any(child.display for child in row.children))
 
     def on_tabs_tab_activated(self, event: Tabs.TabActivated) -> None:
         tab_id = event.tab.id or ""
@@ -218,7 +218,7 @@ class Dashboard(App[Summary | None]):
         self.redraws += 1
         engine, digest = self.engine, self.digest
         with self.batch_update():
-            self.main_screen.query_one("#header", Static).update(
+            self.main_screen.query_one("#header", Line).show(
                 rows.header_text(engine, digest, self.commissioning)
             )
             self._banner()
@@ -236,10 +236,11 @@ class Dashboard(App[Summary | None]):
         return self.main_screen.query_one(f"#{name}", RowTable)
 
     def _banner(self) -> None:
-        banner = self.main_screen.query_one("#banner", Static)
+        banner = self.main_screen.query_one("#banner", Note)
         found = rows.problems(self.engine, self.digest)
-        banner.display = bool(found)
-        banner.set_class(bool(found), "alarm")
+        _show(banner, bool(found))
+        if banner.has_class("alarm") != bool(found):
+            banner.set_class(bool(found), "alarm")
         if not found:
             return
         text = Text(f"⚠ {len(found)} problem{'s' if len(found) != 1 else ''}", style="bold")
@@ -249,7 +250,7 @@ class Dashboard(App[Summary | None]):
                 text.append(f"\n    Suggested {n}. {what or step} (maintenance: {step})")
             if problem.steps:
                 text.append("  [d] done", style="bold")
-        banner.update(text)
+        banner.show(text)
 
     def _redraw_log(self) -> None:
         if self.digest.events != self._log_seen:
@@ -258,9 +259,9 @@ class Dashboard(App[Summary | None]):
         self._table("log").set_rows(self._log_rows)
 
     def _instructions(self) -> None:
-        panel = self.main_screen.query_one("#instructions", Static)
+        panel = self.main_screen.query_one("#instructions", Note)
         shown = list(self.digest.instructions.values())
-        panel.display = bool(shown)
+        _show(panel, bool(shown))
         lines = Text()
         for item in shown:
             what = item.instruction or ", ".join(f"{k} = {v}" for k, v in item.values.items())
@@ -269,7 +270,7 @@ class Dashboard(App[Summary | None]):
             if item.expected:
                 lines.append(f" (then: {', '.join(text or name for name, text in then)})")
             lines.append("   [k] done\n", style="bold")
-        panel.update(lines)
+        panel.show(lines)
 
     # operator commands -------------------------------------------------------------------
 
@@ -561,6 +562,12 @@ class Dashboard(App[Summary | None]):
     def _summary(self) -> Summary | None:
         worker = self.engine_worker
         return None if worker is None or worker.state is not WorkerState.SUCCESS else worker.result
+
+
+def _show(widget: Widget, shown: bool) -> None:
+    """Show or hide, touching the widget only when that changes (each change re-lays out)."""
+    if widget.display != shown:
+        widget.display = shown
 
 
 def _log_row(line: LogLine) -> rows.Row:

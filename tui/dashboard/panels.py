@@ -8,6 +8,7 @@ from typing import Protocol
 
 from rich.text import Text
 from textual.coordinate import Coordinate
+from textual.widget import Widget
 from textual.widgets import DataTable, Static
 
 from seqplan.plant2d.render_canvas import SceneCanvas
@@ -118,6 +119,37 @@ class RowTable(DataTable[str | Text]):
         return True
 
 
+class Note(Static):
+    """Text that is redrawn only when it changes: an update of an auto-sized widget lays the
+    screen out again, which at the redraw rate would cost more than everything else."""
+
+    def __init__(self, *, id: str) -> None:
+        super().__init__(id=id)
+        self._last: Text | str | None = None
+
+    def show(self, content: Text | str) -> None:
+        if content != self._last:
+            self._last = content
+            self.update(content)
+
+
+class Line(Widget):
+    """One line of text (the header, the planning times) repainted in place: unlike a
+    `Static`'s update, it never lays the screen out again."""
+
+    def __init__(self, *, id: str) -> None:
+        super().__init__(id=id)
+        self._text: Text | str = ""
+
+    def render(self) -> Text | str:
+        return self._text
+
+    def show(self, content: Text | str) -> None:
+        if content != self._text:
+            self._text = content
+            self.refresh()
+
+
 class PlantPanel(Static):
     """The plant drawn as a scene when the plant can draw itself, else a note."""
 
@@ -126,10 +158,12 @@ class PlantPanel(Static):
         self.plant = plant
 
     def redraw(self) -> None:
+        if self.plant is not None:
+            self.update(SceneCanvas(self.plant.scene()))
+
+    def on_mount(self) -> None:
         if self.plant is None:
             self.update(Text("no plant view (discrete plant)", style="dim italic"))
-            return
-        self.update(SceneCanvas(self.plant.scene()))
 
 
 def sparkline(values: Sequence[float], width: int) -> str:
@@ -141,14 +175,14 @@ def sparkline(values: Sequence[float], width: int) -> str:
     return "".join(SPARK[min(len(SPARK) - 1, int(v / top * (len(SPARK) - 1)))] for v in shown)
 
 
-class PlanTimes(Static):
+class PlanTimes(Line):
     """Planning times as a sparkline, with the latest and the slowest."""
 
     def redraw(self, values: Sequence[float]) -> None:
         if not values:
-            self.update(Text("planning times: none yet", style="dim"))
+            self.show(Text("planning times: none yet", style="dim"))
             return
         width = max(10, self.size.width - 34)
-        self.update(
+        self.show(
             f"plans {sparkline(values, width)}  last {values[-1]:.0f} ms, max {max(values):.0f} ms"
         )
