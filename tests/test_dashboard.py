@@ -350,6 +350,10 @@ async def test_an_event_flood_does_not_flood_the_screen() -> None:
             app.engine.bus.publish(ev.OperationBlocked(float(n), operation="move", reason="x"))
             if n % 1000 == 0:
                 await pilot.pause()  # the engine and the app's reader get their turns
+            if n == 5000:  # the log stops following for a while, and follows again
+                await pilot.press("l")
+            if n == 7000:
+                await pilot.press("l")
         await until(pilot, lambda: app.digest.events >= 10_000 or app.digest.dropped > 0)
         await pilot.pause(0.3)
         elapsed = loop.time() - started

@@ -33,7 +33,10 @@ class RowTable(DataTable[str | Text]):
         self.column_names = tuple(columns)
         self.filter_text = ""
         self.follow = follow
-        """Keep the cursor on the last row (the log)."""
+        """Keep the cursor on the last row (the log; `l` switches it)."""
+        self.keyed = follow
+        """The rows' keys are unique (the log's line numbers): rows go by key, so the log
+        grows at its end and loses lines at its start without being rebuilt."""
         self._all: list[Row] = []
         self._shown: list[Row] = []
 
@@ -60,7 +63,7 @@ class RowTable(DataTable[str | Text]):
         shown = [r for r in self._all if not self.filter_text or r.matches(self.filter_text)]
         if not force and shown == self._shown:
             return
-        if not force and self.follow and self._append(shown):
+        if not force and self.keyed and self._append(shown):
             return
         if not force and self._in_place(shown):
             return
@@ -68,7 +71,7 @@ class RowTable(DataTable[str | Text]):
         self._shown = shown
         self.clear()
         for row in shown:
-            self.add_row(*row.cells, key=row.key if self.follow else None)
+            self.add_row(*row.cells, key=row.key if self.keyed else None)
         if not shown:
             return
         if self.follow:
@@ -115,7 +118,8 @@ class RowTable(DataTable[str | Text]):
         for row in shown[len(kept) :]:
             self.add_row(*row.cells, key=row.key)
         self._shown = shown
-        self.move_cursor(row=len(shown) - 1)
+        if self.follow:
+            self.move_cursor(row=len(shown) - 1)
         return True
 
 
