@@ -281,6 +281,7 @@ class Dashboard(App[Summary | None]):
             str(answer),
             title=command.describe(),
             severity="information" if answer.accepted else "error",
+            markup=False,
         )
         return answer
 
@@ -290,7 +291,7 @@ class Dashboard(App[Summary | None]):
     def action_start(self) -> None:
         choices = [(i.name, f"{i.name}  {i.doc}".strip()) for i in self.engine.model.intentions]
         if not choices:
-            self.notify("the model has no intentions", severity="warning")
+            self.notify("the model has no intentions", severity="warning", markup=False)
             return
 
         def picked(name: str | None) -> None:
@@ -303,7 +304,7 @@ class Dashboard(App[Summary | None]):
         label = self._selected("intentions")
         run = next((r for r in self.engine.intentions if r.label == label), None)
         if run is None or run.finished:
-            self.notify("select an unfinished intention first", severity="warning")
+            self.notify("select an unfinished intention first", severity="warning", markup=False)
             return
         target = f"#{run.number}"
 
@@ -318,7 +319,7 @@ class Dashboard(App[Summary | None]):
         source = "opplan" if focused is self._table("opplan") else "operations"
         op = self._selected(source)
         if op is None:
-            self.notify("select an operation first", severity="warning")
+            self.notify("select an operation first", severity="warning", markup=False)
             return
         action = Action.RELEASE if op in self.engine.held else Action.HOLD
         self.send(Command(action, op, by=BY, why="from the dashboard"))
@@ -326,12 +327,16 @@ class Dashboard(App[Summary | None]):
     def action_why_not(self) -> None:
         subject = self._subject()
         if subject is None:
-            self.notify("select an operation, intention or plan step first", severity="warning")
+            self.notify(
+                "select an operation, intention or plan step first",
+                severity="warning",
+                markup=False,
+            )
             return
         try:
             answer = self.engine.explain(subject)
         except UnknownSubject as error:
-            self.notify(str(error), severity="error")
+            self.notify(str(error), severity="error", markup=False)
             return
         self.push_screen(TextScreen(f"Why not {subject}? — {answer.status}", answer.lines()))
 
@@ -345,7 +350,9 @@ class Dashboard(App[Summary | None]):
     def action_correct(self) -> None:
         names = rows.correctable(self.engine)
         if not names:
-            self.notify("the model has no estimated or decision variables", severity="warning")
+            self.notify(
+                "the model has no estimated or decision variables", severity="warning", markup=False
+            )
             return
         chosen = self._selected("variables") if self.focused is self._table("variables") else None
         if chosen in names:
@@ -367,7 +374,7 @@ class Dashboard(App[Summary | None]):
             try:
                 variable, value = parse_assignment(self.engine.model, f"{name}={text}", "value")
             except ModelErrors as errors:
-                self.notify("; ".join(e.message for e in errors), severity="error")
+                self.notify("; ".join(e.message for e in errors), severity="error", markup=False)
                 return
 
             def answered(yes: bool | None) -> None:
@@ -383,7 +390,7 @@ class Dashboard(App[Summary | None]):
     def action_done(self) -> None:
         steps = rows.suggested_steps(self.engine)
         if not steps:
-            self.notify("no maintenance step is suggested now", severity="warning")
+            self.notify("no maintenance step is suggested now", severity="warning", markup=False)
             return
 
         def confirm(step: str | None) -> None:
@@ -410,7 +417,7 @@ class Dashboard(App[Summary | None]):
             if i.expected
         ]
         if not work:
-            self.notify("no work instruction to acknowledge", severity="warning")
+            self.notify("no work instruction to acknowledge", severity="warning", markup=False)
             return
 
         def acked(effect: str | None) -> None:
@@ -425,7 +432,7 @@ class Dashboard(App[Summary | None]):
     def action_clear_effect(self) -> None:
         failed = rows.failed_effects(self.engine)
         if not failed:
-            self.notify("no effect has failed", severity="warning")
+            self.notify("no effect has failed", severity="warning", markup=False)
             return
 
         def picked(effect: str | None) -> None:
@@ -449,7 +456,7 @@ class Dashboard(App[Summary | None]):
             if label is None:
                 return
             target.inject(entries[label])
-            self.notify(label, title="fault injected", severity="warning")
+            self.notify(label, title="fault injected", severity="warning", markup=False)
 
         self.push_screen(PickerScreen("Inject which fault?", [(k, k) for k in entries]), picked)
 
@@ -551,7 +558,7 @@ class Dashboard(App[Summary | None]):
         if self.stopping:
             return
         self.stopping = True
-        self.notify("stopping the cell: bringing it to rest…", title="quit")
+        self.notify("stopping the cell: bringing it to rest…", title="quit", markup=False)
         self.engine.request_stop("stopped from the dashboard")
         self.run_worker(self._exit_when_stopped(), name="stop")
 

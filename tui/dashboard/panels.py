@@ -93,7 +93,7 @@ class RowTable(DataTable[str | Text]):
         for i, (before, after) in enumerate(zip(old, shown, strict=True)):
             for j, (a, b) in enumerate(zip(before.cells, after.cells, strict=True)):
                 if a != b:
-                    self.update_cell_at(Coordinate(i, j), b)
+                    self.update_cell_at(Coordinate(i, j), b, update_width=True)
         self._shown = shown
         current = [i for i, r in enumerate(shown) if r.current]
         if current and not self.has_focus:
