@@ -1,6 +1,6 @@
 """The dashboard app: the panels, the operator's keys, and the engine beside it.
 
-The engine runs as a task on the app's loop. A worker drains the engine's bounded
+The engine runs as a worker on the app's loop. Another worker drains the engine's bounded
 subscription into the `Digest`; a timer redraws every panel at `REDRAW_HZ` inside one
 `batch_update`, so the screen's cost does not grow with the event rate. Every operator action
 goes through `Engine.command` (or `Engine.explain`), so it lands in the journal.
@@ -76,7 +76,8 @@ A value marked * has just changed; an offline resource's values are dimmed."""
 
 
 class Dashboard(App[Summary | None]):
-    """See the module docstring; `run_engine=False` attaches to an engine run elsewhere."""
+    """See the module docstring. `plant_view`: what the plant panel draws (None: the plant
+    draws nothing); `faults`: where the commissioning fault menu sends its faults."""
 
     CSS_PATH = Path(__file__).with_name("dashboard.tcss")
     TITLE = "seqplan"
