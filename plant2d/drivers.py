@@ -227,6 +227,11 @@ class Plant2D:
         if seconds is not None:
             self._undo.append((self.world.time + seconds, undo))
 
+    def inject(self, fault: Fault) -> None:
+        """Fire a fault now, as if a script's line had come due (the dashboard's menu)."""
+        self._waiting.append(fault)
+        self._fire(fault)
+
     def _fire(self, fault: Fault) -> None:
         if fault not in self._waiting:
             return

@@ -59,22 +59,27 @@ def load_plant_faults_text(
     return script
 
 
+def targets(layout: Layout) -> dict[str, list[str]]:
+    """What each action (but `stick`) may name in this layout: products, belts, robots and
+    tools, resources, the robots a person can block, the operators' tasks."""
+    people = layout.section("operators")
+    return {
+        "lift": [c.name for c in layout.section("products")],
+        "jam": [c.name for c in layout.section("belts")],
+        "drop_tool": [c.name for c in (*layout.section("robots"), *layout.section("tools"))],
+        "freeze": sorted(layout.resources),
+        "disconnect": sorted(layout.resources),
+        "block": [c.name for c in layout.section("robots")] if people else [],
+        "work": sorted({t for p in people for t in (p.get("tasks") or {})}),
+    }
+
+
 class _Reader(ScriptReader):
     what = "a plant2d fault script"
 
     def __init__(self, text: str, file: str, model: Model, layout: Layout) -> None:
         super().__init__(text, file, model)
-        people = layout.section("operators")
-        tasks = sorted({t for p in people for t in (p.get("tasks") or {})})
-        self.names: dict[str, list[str]] = {
-            "lift": [c.name for c in layout.section("products")],
-            "jam": [c.name for c in layout.section("belts")],
-            "drop_tool": [c.name for c in (*layout.section("robots"), *layout.section("tools"))],
-            "freeze": sorted(layout.resources),
-            "disconnect": sorted(layout.resources),
-            "block": [c.name for c in layout.section("robots")] if people else [],
-            "work": tasks,
-        }
+        self.names = targets(layout)
         self.layout = layout
 
     def script(self, root: Any) -> PlantFaultScript:

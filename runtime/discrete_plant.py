@@ -314,6 +314,11 @@ class DiscretePlant:
         if measured:
             self._link.report(measured)
 
+    def inject(self, fault: Fault) -> None:
+        """Fire a fault now, as if a script's line had come due (the dashboard's menu)."""
+        self._waiting_faults.append(fault)
+        self._fire(fault)
+
     def _fire(self, fault: Fault) -> None:
         if fault not in self._waiting_faults:
             return

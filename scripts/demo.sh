@@ -64,8 +64,8 @@ step "An operator holds the conveyor's operation, then releases it (a command sc
 step "The gripper knocked off its stand: why not, a maintenance suggestion, confirmed, done" \
     $seqplan run examples/assembly_cell.yaml --virtual \
     --faults docs/examples/gripper_knocked_off.yaml --commands docs/examples/gripper_recovery.yaml
-step "The assembly cell on plant2d, the pymunk cell: bodies on the belt, tools that fall, an operator who walks (drawn to /tmp/seqplan-demo.gif)" \
-    $seqplan run examples/assembly_cell.yaml --plant plant2d --virtual \
+step "The robot cell on plant2d, the pymunk cell: a product on the belt, past the eyes, into the bin (drawn to /tmp/seqplan-demo.gif)" \
+    $seqplan run examples/conveyor_robot.yaml --plant plant2d --virtual \
     --record /tmp/seqplan-demo.gif --snapshot /tmp/seqplan-demo.png
 step "The same conveyor built in Python equals the YAML one" \
     .venv/bin/python -c 'import runpy; from seqplan import load_model
@@ -76,9 +76,9 @@ expect 2 "Mistakes are reported all at once, located" $seqplan show examples/err
 # in, else (CI, a pipe) the same cell headless, with its summary.
 if [ -t 0 ] && [ -t 1 ]; then
     title "The operator dashboard on the assembly cell (? help, f faults, q quits)"
-    printf '$ %s\n' "$seqplan dashboard examples/assembly_cell.yaml --commissioning"
-    $seqplan dashboard examples/assembly_cell.yaml --commissioning
+    printf '$ %s\n' "$seqplan dashboard examples/assembly_cell.yaml --plant plant2d --commissioning"
+    $seqplan dashboard examples/assembly_cell.yaml --plant plant2d --commissioning
 else
-    step "The assembly cell headless (no terminal for the dashboard)" \
-        $seqplan run examples/assembly_cell.yaml --virtual
+    step "The assembly cell on plant2d, headless (no terminal for the dashboard)" \
+        $seqplan run examples/assembly_cell.yaml --plant plant2d --virtual
 fi

@@ -19,12 +19,12 @@ from pathlib import Path
 from textual.pilot import Pilot
 from textual.widgets import Button
 
+from seqplan.plant2d.drivers import Plant2D
 from seqplan.plant2d.scene import Circle, Item, Polygon, Scene
 from seqplan.python_models import load_any_model
 from seqplan.runtime import events as ev
 from seqplan.runtime.engine import Summary
 from seqplan.tui.dashboard.app import Dashboard
-from seqplan.tui.dashboard.fault_menu import DiscreteFaults
 from seqplan.tui.dashboard.launch import DashboardOptions, build_cell
 from seqplan.tui.dashboard.panels import PlantView, RowTable
 from seqplan.tui.dashboard.screens import ConfirmScreen, PickerScreen, TextScreen
@@ -66,7 +66,7 @@ async def dashboard(
     app = Dashboard(
         cell.engine,
         plant_view=plant_view,
-        faults=DiscreteFaults(cell.plant),
+        faults=cell.faults(),
         commissioning=commissioning,
     )
     async with app.run_test(size=size) as pilot:
@@ -383,8 +383,24 @@ def test_a_model_that_does_not_load_exits_2_with_its_located_errors() -> None:
     assert done.stdout == ""  # no screen was opened
 
 
-def test_plant2d_is_refused_until_it_is_built() -> None:
-    done = seqplan("dashboard", "examples/conveyor_robot.yaml", "--plant", "plant2d")
-    assert done.returncode == 2
-    assert "--plant plant2d is not available in this build" in done.stderr
-    assert done.stdout == ""
+async def test_on_plant2d_the_dashboard_draws_the_world_and_offers_its_faults() -> None:
+    model = load_any_model(ROOT / "examples" / "conveyor_robot.yaml")
+    cell = build_cell(model, DashboardOptions(plant="plant2d", no_journal=True))
+    assert isinstance(cell.plant, Plant2D)
+    app = Dashboard(
+        cell.engine, plant_view=cell.plant.world, faults=cell.faults(), commissioning=True
+    )
+    async with app.run_test(size=WIDE) as pilot:
+        await until(pilot, lambda: state_of(app, "deliver#1") == "executing")
+        await pilot.pause(0.5)
+        screen = app.export_screenshot()
+        assert app.query_one("#p-plant").display and "no plant view" not in screen
+        assert any("\u2800" < ch <= "\u28ff" for ch in screen)  # the world in braille
+        assert "eye" in screen  # the photo-eyes' legend
+        await pilot.press("f")
+        assert isinstance(app.screen, PickerScreen)
+        labels = [v for v, _ in app.screen.choices]
+        assert "jam belt for 5 s" in labels and "lift p1" in labels
+        await pilot.press(*"jam belt", "enter")
+        assert cell.plant.world.belts["belt"].jammed
+        assert [f.action for f in cell.plant.fired] == ["jam"]

@@ -749,9 +749,18 @@ def journal(file: str, kinds: tuple[str, ...], since: str | None, as_json: bool)
     type=click.Choice(["discrete", "plant2d"]),
     default="discrete",
     show_default=True,
-    help="What the engine drives.",
+    help="What the engine drives: the discrete plant, or plant2d, the physics cell (drawn).",
 )
-@click.option("--faults", type=click.Path(dir_okay=False), help="A fault script (YAML).")
+@click.option(
+    "--layout",
+    type=click.Path(dir_okay=False),
+    help="plant2d's layout (YAML). Default: MODEL's .yaml replaced by .plant2d.yaml.",
+)
+@click.option(
+    "--faults",
+    type=click.Path(dir_okay=False),
+    help="A fault script (YAML): the discrete plant's, or plant2d's with --plant plant2d.",
+)
 @click.option(
     "--commissioning",
     is_flag=True,
@@ -768,6 +777,7 @@ def journal(file: str, kinds: tuple[str, ...], since: str | None, as_json: bool)
 def dashboard(
     model: str,
     plant: str,
+    layout: str | None,
     faults: str | None,
     commissioning: bool,
     seed: int,
@@ -779,7 +789,17 @@ def dashboard(
 
     if journal is not None and no_journal:
         raise click.UsageError("--journal and --no-journal exclude each other")
-    options = DashboardOptions(plant, faults, commissioning, seed, journal, no_journal)
+    if layout is not None and plant != "plant2d":
+        raise click.UsageError("--layout goes with --plant plant2d")
+    options = DashboardOptions(
+        plant=plant,
+        faults=faults,
+        layout=layout,
+        commissioning=commissioning,
+        seed=seed,
+        journal=journal,
+        no_journal=no_journal,
+    )
     sys.exit(run_dashboard(load_model(Path(model)), options))
 
 

@@ -31,7 +31,7 @@ from seqplan.runtime.engine import Engine, Summary
 from seqplan.runtime.why_not import UnknownSubject
 from seqplan.tui.dashboard import rows
 from seqplan.tui.dashboard.digest import Digest, LogLine
-from seqplan.tui.dashboard.fault_menu import FaultTarget, menu
+from seqplan.tui.dashboard.fault_menu import FaultTarget
 from seqplan.tui.dashboard.panels import Line, Note, PlanTimes, PlantPanel, PlantView, RowTable
 from seqplan.tui.dashboard.screens import AskScreen, ConfirmScreen, PickerScreen, TextScreen
 
@@ -451,7 +451,7 @@ class Dashboard(App[Summary | None]):
         target = self.fault_target
         if not self.commissioning or target is None:
             return
-        entries = {f.label: f.fault for f in menu(self.engine.model)}
+        entries = {f.label: f.fault for f in target.entries}
 
         def picked(label: str | None) -> None:
             if label is None:
