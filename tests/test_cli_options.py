@@ -6,12 +6,11 @@ or parsed is bad input (exit 2) with a message, never a traceback."""
 from __future__ import annotations
 
 import json
-import os
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+from console import seqplan
 
 from seqplan import load_model_text
 from seqplan.backends.sat import SatPlanner
@@ -21,7 +20,6 @@ from seqplan.planning import Mode, PlanningProblem, PlanStatus
 from seqplan.query import resolve_predicate
 
 ROOT = Path(__file__).resolve().parent.parent
-SEQPLAN = Path(sys.executable).parent / "seqplan"
 CONVEYOR = "examples/conveyor.yaml"
 IMPOSSIBLE = "conveyor.s2 && conveyor.s1"  # s1 never comes back: only the solver can tell
 MARGIN = 0.25
@@ -29,16 +27,7 @@ MARGIN = 0.25
 
 
 def run(*args: str) -> subprocess.CompletedProcess[str]:
-    env = {k: v for k, v in os.environ.items() if k != "COLUMNS"}
-    return subprocess.run(
-        [str(SEQPLAN), *args],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-        check=False,
-        env=env,
-        timeout=120,
-    )
+    return seqplan(*args)
 
 
 def usage_error(result: subprocess.CompletedProcess[str]) -> str:

@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from console import seqplan
 
 ROOT = Path(__file__).resolve().parent.parent
 SEQPLAN = Path(sys.executable).parent / "seqplan"
@@ -28,19 +29,6 @@ CONVEYOR_GOAL = ("--goal", "product == s2")
 
 def run(*args: str) -> subprocess.CompletedProcess[str]:
     return seqplan("run", *args)
-
-
-def seqplan(*args: str) -> subprocess.CompletedProcess[str]:
-    env = {k: v for k, v in os.environ.items() if k != "COLUMNS"}
-    return subprocess.run(
-        [str(SEQPLAN), *args],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-        check=False,
-        env=env,
-        timeout=TIMEOUT,
-    )
 
 
 def ended_after(out: str) -> float:

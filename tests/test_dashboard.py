@@ -9,13 +9,11 @@ Every test stops the cell as the operator would and waits for the engine to end.
 from __future__ import annotations
 
 import asyncio
-import os
-import subprocess
-import sys
 from collections.abc import AsyncIterator, Callable
 from contextlib import asynccontextmanager
 from pathlib import Path
 
+from console import seqplan
 from textual.pilot import Pilot
 from textual.widgets import Button
 
@@ -31,7 +29,6 @@ from seqplan.tui.dashboard.screens import ConfirmScreen, PickerScreen, TextScree
 
 ROOT = Path(__file__).resolve().parent.parent
 MODELS = ROOT / "tests" / "models" / "dashboard"
-SEQPLAN = Path(sys.executable).parent / "seqplan"
 AppPilot = Pilot[Summary | None]
 WIDE = (160, 50)
 SMALL = (80, 24)
@@ -361,19 +358,6 @@ async def test_an_event_flood_does_not_flood_the_screen() -> None:
         assert redraws <= elapsed * app.redraw_hz + 2
         assert app.digest.events + app.digest.dropped >= 10_000
         assert cells(app, "log")[-1][2] == "operation move blocked: x"
-
-
-def seqplan(*args: str) -> subprocess.CompletedProcess[str]:
-    env = {k: v for k, v in os.environ.items() if k != "COLUMNS"}
-    return subprocess.run(
-        [str(SEQPLAN), *args],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-        check=False,
-        env=env,
-        timeout=60,
-    )
 
 
 def test_a_model_that_does_not_load_exits_2_with_its_located_errors() -> None:

@@ -12,6 +12,7 @@ import sys
 import time
 from pathlib import Path
 
+from console import seqplan
 from PIL import Image, ImageSequence
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -20,16 +21,7 @@ TIMEOUT = 120.0
 
 
 def run(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess[str]:
-    env = {k: v for k, v in os.environ.items() if k != "COLUMNS"}
-    return subprocess.run(
-        [str(SEQPLAN), "run", *args, "--no-journal"],
-        capture_output=True,
-        text=True,
-        cwd=cwd,
-        check=False,
-        env=env,
-        timeout=TIMEOUT,
-    )
+    return seqplan("run", *args, "--no-journal", cwd=cwd, timeout=TIMEOUT)
 
 
 def bad_input(result: subprocess.CompletedProcess[str]) -> str:
