@@ -553,9 +553,9 @@ def guards(model: str, as_json: bool) -> None:
         render_guards(supervisor)
 
 
-@cli.command()
-@click.argument("model", type=click.Path(dir_okay=False), required=False)
-@click.option(
+# options `run` and `dashboard` share ---------------------------------------------------
+
+PLANT_OPTION = click.option(
     "--plant",
     type=click.Choice(["discrete", "plant2d"]),
     default="discrete",
@@ -563,11 +563,35 @@ def guards(model: str, as_json: bool) -> None:
     help="What the engine drives: the discrete plant runs any model without physics; "
     "plant2d is the 2D physics cell of the model's layout.",
 )
-@click.option(
+LAYOUT_OPTION = click.option(
     "--layout",
     type=click.Path(dir_okay=False),
     help="plant2d's layout (YAML). Default: MODEL's .yaml replaced by .plant2d.yaml.",
 )
+FAULTS_OPTION = click.option(
+    "--faults",
+    type=click.Path(dir_okay=False),
+    help="A fault script (YAML): the discrete plant's, or plant2d's with --plant plant2d.",
+)
+SEED_OPTION = click.option(
+    "--seed",
+    type=int,
+    default=0,
+    show_default=True,
+    help="Seed of the plant's randomness (its delays; plant2d's colours, the operator's pace).",
+)
+JOURNAL_OPTION = click.option(
+    "--journal",
+    type=click.Path(dir_okay=False),
+    help="Journal the run into FILE (SQLite). Default: a new file in .seqplan/journals/.",
+)
+NO_JOURNAL_OPTION = click.option("--no-journal", is_flag=True, help="Do not journal the run.")
+
+
+@cli.command()
+@click.argument("model", type=click.Path(dir_okay=False), required=False)
+@PLANT_OPTION
+@LAYOUT_OPTION
 @click.option(
     "--snapshot",
     type=click.Path(dir_okay=False),
@@ -593,11 +617,7 @@ def guards(model: str, as_json: bool) -> None:
     help="Start this intention (repeatable; default: the model's start: true ones).",
 )
 @click.option("--goal", metavar="EXPR", help="Run one ad-hoc intention for this goal.")
-@click.option(
-    "--faults",
-    type=click.Path(dir_okay=False),
-    help="A fault script (YAML): the discrete plant's, or plant2d's with --plant plant2d.",
-)
+@FAULTS_OPTION
 @click.option(
     "--commands",
     type=click.Path(dir_okay=False),
@@ -622,25 +642,15 @@ def guards(model: str, as_json: bool) -> None:
     is_flag=True,
     help="Virtual time: as fast as the computer allows, plans computed inline.",
 )
-@click.option(
-    "--seed",
-    type=int,
-    default=0,
-    show_default=True,
-    help="Seed of the plant's randomness (its delays; plant2d's colours, the operator's pace).",
-)
+@SEED_OPTION
 @click.option(
     "--log",
     type=click.Path(dir_okay=False, allow_dash=True),
     help="Write every event as a JSON line to FILE (`-`: readable, on stderr).",
 )
 @click.option("--json", "as_json", is_flag=True, help="Events as JSON lines, summary last.")
-@click.option(
-    "--journal",
-    type=click.Path(dir_okay=False),
-    help="Journal the run into FILE (SQLite). Default: a new file in .seqplan/journals/.",
-)
-@click.option("--no-journal", is_flag=True, help="Do not journal the run.")
+@JOURNAL_OPTION
+@NO_JOURNAL_OPTION
 @click.option(
     "--watch",
     is_flag=True,
@@ -744,35 +754,17 @@ def journal(file: str, kinds: tuple[str, ...], since: str | None, as_json: bool)
 
 @cli.command()
 @click.argument("model", type=click.Path(dir_okay=False))
-@click.option(
-    "--plant",
-    type=click.Choice(["discrete", "plant2d"]),
-    default="discrete",
-    show_default=True,
-    help="What the engine drives: the discrete plant, or plant2d, the physics cell (drawn).",
-)
-@click.option(
-    "--layout",
-    type=click.Path(dir_okay=False),
-    help="plant2d's layout (YAML). Default: MODEL's .yaml replaced by .plant2d.yaml.",
-)
-@click.option(
-    "--faults",
-    type=click.Path(dir_okay=False),
-    help="A fault script (YAML): the discrete plant's, or plant2d's with --plant plant2d.",
-)
+@PLANT_OPTION
+@LAYOUT_OPTION
+@FAULTS_OPTION
 @click.option(
     "--commissioning",
     is_flag=True,
     help="Commissioning mode: the fault menu (f) injects the plant's faults on demand.",
 )
-@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the plant's delays.")
-@click.option(
-    "--journal",
-    type=click.Path(dir_okay=False),
-    help="Journal the run into FILE (SQLite). Default: a new file in .seqplan/journals/.",
-)
-@click.option("--no-journal", is_flag=True, help="Do not journal the run.")
+@SEED_OPTION
+@JOURNAL_OPTION
+@NO_JOURNAL_OPTION
 @reports_bad_input
 def dashboard(
     model: str,
