@@ -86,7 +86,7 @@ class Dashboard(App[Summary | None]):
         Binding("c", "cancel_intention", "cancel"),
         Binding("h", "hold", "hold"),
         Binding("w", "why_not", "why?"),
-        Binding("e", "correct", "edit value"),
+        Binding("e", "correct", "edit"),
         Binding("d", "done", "done"),
         Binding("k", "ack", "ack"),
         Binding("x", "clear_effect", "clear effect", show=False),
@@ -127,6 +127,7 @@ class Dashboard(App[Summary | None]):
         self._filter_target: RowTable | None = None
         self._log_rows: list[rows.Row] = []
         self._log_seen = 0
+        self._shown_situational: frozenset[str] = frozenset()
 
     # layout ------------------------------------------------------------------------------
 
@@ -153,7 +154,7 @@ class Dashboard(App[Summary | None]):
                 yield PlanTimes(id="plantimes")
         yield Note(id="instructions")
         yield Input(placeholder="filter: type, enter keeps it, escape clears it", id="filter")
-        yield Footer()
+        yield Footer(compact=True)
 
     @property
     def main_screen(self) -> Screen[object]:
@@ -232,6 +233,10 @@ class Dashboard(App[Summary | None]):
             self.main_screen.query_one("#plantimes", PlanTimes).redraw(list(digest.plan_times))
             self.main_screen.query_one("#plant", PlantPanel).redraw()
             self._instructions()
+        situational = self._situational()
+        if situational != self._shown_situational:
+            self._shown_situational = situational
+            self.refresh_bindings()
 
     def _table(self, name: str) -> RowTable:
         return self.main_screen.query_one(f"#{name}", RowTable)
@@ -462,10 +467,23 @@ class Dashboard(App[Summary | None]):
         self.push_screen(PickerScreen("Inject which fault?", [(k, k) for k in entries]), picked)
 
     def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
-        """The fault menu exists only in commissioning mode (and then it is in the footer)."""
+        """The fault menu exists only in commissioning mode; `d` and `k` only while there is
+        something to confirm or acknowledge (the footer keeps to what can be done now, and
+        fits in 80 columns)."""
         if action == "faults":
             return self.commissioning and self.fault_target is not None
+        if action in ("done", "ack"):
+            return action in self._situational()
         return True
+
+    def _situational(self) -> frozenset[str]:
+        """The situational keys' actions that have something to act on now."""
+        found = set()
+        if rows.suggested_steps(self.engine):
+            found.add("done")
+        if any(i.expected for i in self.digest.instructions.values()):
+            found.add("ack")
+        return frozenset(found)
 
     # filter, follow, help ----------------------------------------------------------------
 

@@ -8,6 +8,7 @@ from typing import Protocol
 
 from rich.text import Text
 from textual.coordinate import Coordinate
+from textual.render import measure
 from textual.widget import Widget
 from textual.widgets import DataTable, Static
 
@@ -72,6 +73,8 @@ class RowTable(DataTable[str | Text]):
         self.clear()
         for row in shown:
             self.add_row(*row.cells, key=row.key if self.keyed else None)
+        for j, column in enumerate(self.columns.values()):  # fit these rows, not past ones
+            column.content_width = self._needed(shown, j, column.label)
         if not shown:
             return
         if self.follow:
@@ -88,7 +91,7 @@ class RowTable(DataTable[str | Text]):
         """The same rows in the same order with other values: the changed cells are updated
         where they are, so the operator's scroll position and cursor stay put."""
         old = self._shown
-        if [r.key for r in old] != [r.key for r in shown]:
+        if [r.key for r in old] != [r.key for r in shown] or self._narrower(shown):
             return False
         for i, (before, after) in enumerate(zip(old, shown, strict=True)):
             for j, (a, b) in enumerate(zip(before.cells, after.cells, strict=True)):
@@ -99,6 +102,17 @@ class RowTable(DataTable[str | Text]):
         if current and not self.has_focus:
             self.move_cursor(row=current[0])
         return True
+
+    def _narrower(self, shown: list[Row]) -> bool:
+        """Some column would be narrower for these rows: rebuilt, the table fits what it
+        shows now (its look does not depend on what it showed before)."""
+        columns = enumerate(self.columns.values())
+        return any(self._needed(shown, j, c.label) < c.content_width for j, c in columns)
+
+    def _needed(self, shown: list[Row], j: int, label: Text) -> int:
+        """The width column `j` needs for its label and these rows."""
+        console = self.app.console
+        return max(measure(console, cell, 1) for cell in (label, *(r.cells[j] for r in shown)))
 
     def _append(self, shown: list[Row]) -> bool:
         """A log that only gained rows at the end and lost some at the start is changed in
