@@ -9,6 +9,15 @@ Every test stops the cell as the operator would and waits for the engine to end.
 from __future__ import annotations
 
 import asyncio
+import fcntl
+import os
+import select
+import signal
+import struct
+import subprocess
+import sys
+import termios
+import time
 from collections.abc import AsyncIterator, Callable
 from contextlib import asynccontextmanager
 from pathlib import Path
@@ -388,3 +397,80 @@ async def test_on_plant2d_the_dashboard_draws_the_world_and_offers_its_faults() 
         await pilot.press(*"jam belt", "enter")
         assert cell.plant.world.belts["belt"].jammed
         assert [f.action for f in cell.plant.fired] == ["jam"]
+
+
+async def test_sigterm_stops_the_cell_as_quit_does_and_restores_the_handlers() -> None:
+    before = signal.getsignal(signal.SIGTERM)
+    async with dashboard("slow.yaml") as (app, pilot, _):
+        await until(pilot, lambda: state_of(app, "deliver#1") == "executing")
+        assert signal.getsignal(signal.SIGTERM) is not before  # else the kill ends pytest
+        os.kill(os.getpid(), signal.SIGTERM)
+        await until(pilot, lambda: not app.is_running)
+    summary = app.return_value
+    assert app.signal == signal.SIGTERM
+    assert summary is not None and summary.end_reason == "terminated"
+    assert [i.state for i in summary.intentions] == ["cancelled"]
+    assert app.engine.runner.state["conveyor.motor"] is False  # brought to rest
+    assert signal.getsignal(signal.SIGTERM) is before
+
+
+class Terminal:
+    """`seqplan dashboard` in a pseudo-terminal of its own (120×40), as a person runs it."""
+
+    def __init__(self, *args: str) -> None:
+        master, slave = os.openpty()
+        fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 40, 120, 0, 0))
+        command = [str(Path(sys.executable).parent / "seqplan"), "dashboard", *args]
+        env = dict(os.environ, TERM="xterm-256color")
+        self.process = subprocess.Popen(
+            command, stdin=slave, stdout=slave, stderr=slave, env=env, start_new_session=True
+        )
+        os.close(slave)
+        self.master = master
+        self.screen = b""
+
+    def read_until(self, wanted: bytes, seconds: float = 20) -> None:
+        """Read the terminal until `wanted` appears after what was read before."""
+        start, end = len(self.screen), time.monotonic() + seconds
+        while wanted not in self.screen[start:]:
+            assert time.monotonic() < end, f"{wanted!r} did not appear"
+            assert self._read(), f"the process ended before {wanted!r} appeared"
+
+    def finish(self, seconds: float = 20) -> int:
+        """Read to the end of the output; the exit code."""
+        end = time.monotonic() + seconds
+        while self._read():
+            assert time.monotonic() < end, "the process did not end"
+        os.close(self.master)
+        return self.process.wait(timeout=seconds)
+
+    def _read(self) -> bool:
+        """Whatever came in 0.1 s; False once the process has closed its side."""
+        ready, _, _ = select.select([self.master], [], [], 0.1)
+        if not ready:
+            return True
+        try:
+            data = os.read(self.master, 65536)
+        except OSError:  # EIO: the other side is closed
+            return False
+        self.screen += data
+        return bool(data)
+
+
+def test_in_a_terminal_q_asks_and_sigterm_stops_the_cell_clean() -> None:
+    args = (str(MODELS / "line.yaml"), "--faults", str(MODELS / "slow.yaml"), "--no-journal")
+    terminal = Terminal(*args)
+    try:
+        terminal.read_until(b"executing")
+        os.write(terminal.master, b"q")
+        terminal.read_until(b"Stop the cell?")
+        os.write(terminal.master, b"n")
+        terminal.process.send_signal(signal.SIGTERM)
+        code = terminal.finish()
+    finally:
+        if terminal.process.poll() is None:
+            terminal.process.kill()
+    text = terminal.screen.decode(errors="replace")
+    assert code == 128 + signal.SIGTERM
+    assert "Run ended after" in text and ": terminated" in text
+    assert "deliver#1  cancelled" in text

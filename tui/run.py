@@ -14,7 +14,6 @@ import asyncio
 import hashlib
 import json
 import os
-import signal
 import sqlite3
 import sys
 from collections.abc import Callable, Sequence
@@ -45,12 +44,10 @@ from seqplan.runtime.engine import Engine, Summary
 from seqplan.runtime.event_log import EventLogger
 from seqplan.runtime.faults import FaultScript, load_faults
 from seqplan.runtime.journal import Journal, JournalError, JournalReader, Memory
+from seqplan.tui.signals import STOP_SIGNALS, catchable, stop_reason
 from seqplan.tui.watch import ModelWatcher
 
 EXIT_INTERRUPTED = 130
-STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT)
-"""The signals that bring a run's cell to rest before it exits with 128 + the signal's number
-(130, 143, 129, 131): the ones every seqplan command catches."""
 EXIT_OUTPUT_CLOSED = 141
 """128 + SIGPIPE, as if the pipe had ended the process; but the cell was brought to rest."""
 
@@ -299,13 +296,13 @@ def run_model(model: Model, options: RunOptions, out: IO[str] | None = None) -> 
     def stop(signum: int) -> Callable[[], None]:
         def handler() -> None:
             received.append(signum)
-            engine.request_stop(_stop_reason(signum))
+            engine.request_stop(stop_reason(signum))
 
         return handler
 
     with asyncio.Runner(loop_factory=lambda: loop) as runner:
         for signum in STOP_SIGNALS:
-            if signal.getsignal(signum) is not signal.SIG_IGN:  # `nohup` stays immune
+            if catchable(signum):
                 loop.add_signal_handler(signum, stop(signum))
         summary = runner.run(engine.run(until=options.until))
     printer.summary(summary)
@@ -322,15 +319,6 @@ def run_model(model: Model, options: RunOptions, out: IO[str] | None = None) -> 
         _discard(stream)
         return EXIT_OUTPUT_CLOSED
     return 0 if summary.ok else 1
-
-
-def _stop_reason(signum: int) -> str:
-    """What the run says it stopped for: as before for Ctrl-C and SIGTERM, the name else."""
-    if signum == signal.SIGINT:
-        return "interrupted"
-    if signum == signal.SIGTERM:
-        return "terminated"
-    return f"terminated ({signal.Signals(signum).name})"
 
 
 def journals_folder() -> Path:

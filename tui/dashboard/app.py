@@ -8,9 +8,11 @@ goes through `Engine.command` (or `Engine.explain`), so it lands in the journal.
 
 from __future__ import annotations
 
+import asyncio
+import signal
 from collections.abc import Callable, Iterable
 from pathlib import Path
-from typing import ClassVar
+from typing import Any, ClassVar
 
 from rich.text import Text
 from textual import events
@@ -20,7 +22,7 @@ from textual.containers import Horizontal, Vertical
 from textual.css.query import NoMatches
 from textual.screen import Screen
 from textual.widget import Widget
-from textual.widgets import Footer, Input, Tab, Tabs
+from textual.widgets import Input, Tab, Tabs
 from textual.worker import Worker, WorkerState
 
 from seqplan.domains import format_value
@@ -32,8 +34,17 @@ from seqplan.runtime.why_not import UnknownSubject
 from seqplan.tui.dashboard import rows
 from seqplan.tui.dashboard.digest import Digest, LogLine
 from seqplan.tui.dashboard.fault_menu import FaultTarget
-from seqplan.tui.dashboard.panels import Line, Note, PlanTimes, PlantPanel, PlantView, RowTable
+from seqplan.tui.dashboard.panels import (
+    KeysFooter,
+    Line,
+    Note,
+    PlanTimes,
+    PlantPanel,
+    PlantView,
+    RowTable,
+)
 from seqplan.tui.dashboard.screens import AskScreen, ConfirmScreen, PickerScreen, TextScreen
+from seqplan.tui.signals import STOP_SIGNALS, catchable, stop_reason
 
 REDRAW_HZ = 6.0
 """Redraws per second, however many events arrive."""
@@ -128,6 +139,9 @@ class Dashboard(App[Summary | None]):
         self._log_rows: list[rows.Row] = []
         self._log_seen = 0
         self._shown_situational: frozenset[str] = frozenset()
+        self.signal: int | None = None
+        """The stop signal that ended the run, if one did."""
+        self._caught: dict[int, Any] = {}
 
     # layout ------------------------------------------------------------------------------
 
@@ -154,7 +168,7 @@ class Dashboard(App[Summary | None]):
                 yield PlanTimes(id="plantimes")
         yield Note(id="instructions")
         yield Input(placeholder="filter: type, enter keeps it, escape clears it", id="filter")
-        yield Footer(compact=True)
+        yield KeysFooter()
 
     @property
     def main_screen(self) -> Screen[object]:
@@ -162,6 +176,7 @@ class Dashboard(App[Summary | None]):
         return self.screen_stack[0]
 
     def on_mount(self) -> None:
+        self._catch_signals()
         titles = dict(PANELS)
         for pid in titles:
             self.main_screen.query_one(f"#{pid}").border_title = titles[pid].split(" ", 1)[1]
@@ -572,14 +587,35 @@ class Dashboard(App[Summary | None]):
         )
         self.push_screen(ConfirmScreen(question, "Stop"), answered)
 
-    def stop_cell(self) -> None:
+    def stop_cell(self, reason: str = "stopped from the dashboard") -> None:
         """SEMANTICS §9: cancel what runs, reach a quiet state, tell the drivers; then exit."""
         if self.stopping:
             return
         self.stopping = True
         self.notify("stopping the cell: bringing it to rest…", title="quit", markup=False)
-        self.engine.request_stop("stopped from the dashboard")
+        self.engine.request_stop(reason)
         self.run_worker(self._exit_when_stopped(), name="stop")
+
+    def _catch_signals(self) -> None:
+        """A stop signal (SIGTERM from a service manager, SIGHUP when the terminal goes,
+        SIGINT or SIGQUIT from another shell) stops the cell as `q` does, without asking."""
+        loop = asyncio.get_running_loop()
+        for signum in STOP_SIGNALS:
+            if catchable(signum):
+                self._caught[signum] = signal.getsignal(signum)
+                loop.add_signal_handler(signum, self._signalled, signum)
+
+    def _signalled(self, signum: int) -> None:
+        self.signal = self.signal or signum
+        self.stop_cell(stop_reason(signum))
+
+    def on_unmount(self) -> None:
+        """The handlers the process had before, back in place."""
+        loop = asyncio.get_running_loop()
+        for signum, handler in self._caught.items():
+            loop.remove_signal_handler(signum)
+            signal.signal(signum, handler)
+        self._caught.clear()
 
     async def _exit_when_stopped(self) -> None:
         assert self.engine_worker is not None

@@ -106,7 +106,8 @@ def build_cell(model: Model, options: DashboardOptions) -> Cell:
 
 def run_dashboard(model: Model, options: DashboardOptions, out: IO[str] | None = None) -> int:
     """Open the dashboard; after the operator quits and the cell is at rest, print the
-    summary. Exit code 0 after a clean stop, 1 when the engine failed."""
+    summary. Exit code 0 after a clean stop, 1 when the engine failed, 128 + the signal's
+    number when a stop signal stopped it (the cell is brought to rest all the same)."""
     cell = build_cell(model, options)
     app = Dashboard(
         cell.engine,
@@ -122,4 +123,4 @@ def run_dashboard(model: Model, options: DashboardOptions, out: IO[str] | None =
     stream.write("".join(line + "\n" for line in summary_lines(summary)))
     if cell.journal is not None:
         stream.write(f"Journal: {cell.journal.path}\n")
-    return 0
+    return 0 if app.signal is None else 128 + app.signal

@@ -4,19 +4,23 @@ plant view, and the planning-times plot."""
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Protocol
+from typing import Any, Protocol
 
 from rich.text import Text
 from textual.coordinate import Coordinate
 from textual.render import measure
+from textual.screen import Screen
 from textual.widget import Widget
-from textual.widgets import DataTable, Static
+from textual.widgets import DataTable, Footer, Static
 
 from seqplan.plant2d.render_canvas import SceneCanvas
 from seqplan.plant2d.scene import Scene
 from seqplan.tui.dashboard.rows import Row
 
 SPARK = "▁▂▃▄▅▆▇█"
+REMOVE_UP_TO = 16
+"""Rows a growing log loses at its start one by one; more, and it is built anew (Textual's
+`remove_row` renumbers every row: removing many costs far more than a rebuild)."""
 
 
 class PlantView(Protocol):
@@ -124,6 +128,8 @@ class RowTable(DataTable[str | Text]):
         if shown[0].key not in keys:
             return False
         start = keys.index(shown[0].key)
+        if start > REMOVE_UP_TO:
+            return False
         kept = old[start:]
         if shown[: len(kept)] != kept:
             return False
@@ -204,3 +210,23 @@ class PlanTimes(Line):
         self.show(
             f"plans {sparkline(values, width)}  last {values[-1]:.0f} ms, max {max(values):.0f} ms"
         )
+
+
+class KeysFooter(Footer):
+    """Textual's footer, recomposed only when the keys it shows change: Textual's own
+    recomposes at every focus move (the focused widget's bindings are part of the screen's),
+    which made moving between panels cost several times what the move itself does."""
+
+    def __init__(self) -> None:
+        super().__init__(compact=True)
+        self._keys: tuple[tuple[str, str, bool], ...] | None = None
+
+    def bindings_changed(self, screen: Screen[Any]) -> None:
+        keys = tuple(
+            (binding.key, binding.description, enabled)
+            for _, binding, enabled, _ in screen.active_bindings.values()
+            if binding.show
+        )
+        if keys != self._keys:
+            self._keys = keys
+            super().bindings_changed(screen)
