@@ -474,3 +474,22 @@ def test_in_a_terminal_q_asks_and_sigterm_stops_the_cell_clean() -> None:
     assert code == 128 + signal.SIGTERM
     assert "Run ended after" in text and ": terminated" in text
     assert "deliver#1  cancelled" in text
+
+
+async def test_restart_cancels_the_unfinished_instance_and_starts_a_new_one() -> None:
+    async with dashboard("slow.yaml") as (app, pilot, recorder):
+        await until(pilot, lambda: state_of(app, "deliver#1") == "executing")
+        await pilot.pause(0.3)
+        await pilot.press("r")
+        assert isinstance(app.screen, ConfirmScreen)
+        assert app.screen.question == "Restart deliver: start a new instance, cancelling deliver#1?"
+        await pilot.press("y")
+        [answer] = recorder.commands("restart")
+        assert answer.accepted and answer.target == "deliver"
+        await until(pilot, lambda: state_of(app, "deliver#1") == "cancelled")
+        await until(pilot, lambda: state_of(app, "deliver#2") == "executing")
+        await pilot.pause(0.3)
+        assert [row[:2] for row in cells(app, "intentions")] == [
+            ["▶ executing", "deliver#2"],
+            ["⊘ cancelled", "deliver#1"],
+        ]

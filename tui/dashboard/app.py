@@ -68,6 +68,8 @@ Keys (also in the footer; ctrl+p opens the command palette)
 
   a  start an intention (a new instance), picked from the model's
   c  cancel the selected intention instance (asks first)
+  r  restart the selected intention: cancel its unfinished instances and
+     start a new one (asks first)
   h  hold the selected operation, or release it when held
   w  why not? for the selected intention, operation, plan step or transition
   e  correct an estimated or decision variable (asks first)
@@ -95,6 +97,7 @@ class Dashboard(App[Summary | None]):
     BINDINGS: ClassVar[list[BindingType]] = [
         Binding("a", "start", "start"),
         Binding("c", "cancel_intention", "cancel"),
+        Binding("r", "restart", "restart", show=False),
         Binding("h", "hold", "hold"),
         Binding("w", "why_not", "why?"),
         Binding("e", "correct", "edit"),
@@ -334,6 +337,25 @@ class Dashboard(App[Summary | None]):
                 self.send(Command(Action.CANCEL, target, by=BY, why="from the dashboard"))
 
         self.push_screen(ConfirmScreen(f"Cancel {run.label} ({run.state})?", "Cancel it"), answered)
+
+    def action_restart(self) -> None:
+        """The selected instance's intention anew: its unfinished instances are cancelled and a
+        new one is started (the next product after a spoilt one)."""
+        label = self._selected("intentions")
+        run = next((r for r in self.engine.intentions if r.label == label), None)
+        if run is None:
+            self.notify("select an intention first", severity="warning", markup=False)
+            return
+        name = run.name
+        unfinished = [r.label for r in self.engine.intentions if r.name == name and not r.finished]
+        cancels = f", cancelling {', '.join(unfinished)}" if unfinished else ""
+
+        def answered(yes: bool | None) -> None:
+            if yes:
+                self.send(Command(Action.RESTART, name, by=BY, why="from the dashboard"))
+
+        question = f"Restart {name}: start a new instance{cancels}?"
+        self.push_screen(ConfirmScreen(question, "Restart"), answered)
 
     def action_hold(self) -> None:
         focused = self.focused
