@@ -217,3 +217,33 @@ def test_the_budget_is_reported_as_spent_in_json() -> None:
     data = json.loads(result.stdout)
     assert data["status"] == "unknown"
     assert data["stats"]["seconds"] < 0.5 + MARGIN
+
+
+def test_optimal_mode_searches_a_minute_unless_told_and_says_so(tmp_path: Path) -> None:
+    said = run("plan", "examples/conveyor.yaml", "--goal", "conveyor.s2", "--optimal")
+    assert said.returncode == 0, said.stderr
+    assert "Proving the shortest plan: up to 60 s (--budget S to change" in said.stderr
+    told = run(
+        "plan", "examples/conveyor.yaml", "--goal", "conveyor.s2", "--optimal", "--budget", "5"
+    )
+    assert "up to 5 s" in told.stderr
+    slow = tmp_path / "slow.yaml"
+    text = Path("examples/conveyor.yaml").read_text()
+    slow.write_text(
+        text.replace("model: conveyor", "model: conveyor\ndefaults: {plan_budget: 90s}", 1)
+    )
+    assert "up to 90 s" in run("plan", str(slow), "--goal", "conveyor.s2", "--optimal").stderr
+    fast = run("plan", "examples/conveyor.yaml", "--goal", "conveyor.s2")
+    assert fast.returncode == 0 and "Proving" not in fast.stderr
+
+
+def test_check_says_which_properties_ran_out_of_their_budget() -> None:
+    args = ("check", "examples/conveyor_robot.yaml", "--property", "never_both")
+    short = run(*args, "--budget", "0.01")
+    assert short.returncode == 1
+    assert "never_both: no answer within the budget of 0.01 s a property" in short.stdout
+    assert "--budget 0.1" in short.stdout
+    assert json.loads(run(*args, "--budget", "0.01", "--json").stdout)[0]["out_of_budget"]
+    enough = run(*args)  # decided well within the default 10 s
+    assert enough.returncode == 0 and "no answer within" not in enough.stdout
+    assert not json.loads(run(*args, "--json").stdout)[0]["out_of_budget"]

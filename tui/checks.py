@@ -52,6 +52,9 @@ class Outcome:
     trace: Plan | None = None
     loop_start: int | None = None
     witness: bool = False
+    budget: float | None = None
+    """For an unknown: the budget it ran out of (None: it stopped for another reason, the
+    depth)."""
 
     def as_json(self) -> dict[str, Any]:
         return {
@@ -67,7 +70,12 @@ class Outcome:
             if self.trace is None
             else ("witness" if self.witness else "counterexample"),
             "loop_start": self.loop_start,
+            "out_of_budget": self.budget is not None,
         }
+
+
+SPENT = 0.9
+"""The share of the budget after which an unknown counts as having run out of it."""
 
 
 def operation_properties(model: Model) -> list[Property]:
@@ -149,7 +157,13 @@ class Checks:
         return "nuxmv" if find_executable() else "none"
 
     def run(self, properties: Sequence[Property]) -> list[Outcome]:
-        return [self.one(p, properties) for p in properties]
+        return [self._budgeted(self.one(p, properties)) for p in properties]
+
+    def _budgeted(self, outcome: Outcome) -> Outcome:
+        """An unknown that took (nearly) the whole budget ran out of it: more might decide."""
+        if outcome.verdict == "unknown" and outcome.seconds >= SPENT * self.budget:
+            return replace(outcome, budget=self.budget)
+        return outcome
 
     def one(self, prop: Property, together: Sequence[Property]) -> Outcome:
         backend = self.backend_for(prop)
@@ -262,6 +276,14 @@ def render_checks(outcomes: Sequence[Outcome], out: Console | None = None) -> No
     out.print(table)
     if not outcomes:
         out.print("Nothing to check: the model has no `verify` property.")
+    short = [o for o in outcomes if o.budget is not None]
+    if short:
+        names = ", ".join(o.prop.name for o in short)
+        budget = max(o.budget or 0.0 for o in short)
+        out.print(
+            f"{names}: no answer within the budget of {budget:g} s a property; give more"
+            f" with --budget (e.g. --budget {budget * 10:g})."
+        )
     for o in outcomes:
         if o.trace is None:
             continue
