@@ -7,10 +7,12 @@ people make most (`=` for `==`, `&` for `&&`, `and`/`or`/`not`).
 
 from __future__ import annotations
 
+import os
 import re
 from dataclasses import dataclass
 from functools import cache, lru_cache
 from importlib import resources
+from pathlib import Path
 from typing import Literal, cast
 
 import lark
@@ -106,6 +108,10 @@ class ParsedTransition:
 
 @cache
 def _parser() -> Lark:
+    """Built from the grammar once per machine: lark keeps the analysed grammar in a cache
+    file (building it costs 70 ms, loading it 6 ms, of every command's start-up). The file
+    is checked against the grammar, lark's version and Python's; without a usable cache
+    folder the grammar is built every time."""
     grammar = resources.files("seqplan").joinpath("grammar.lark").read_text()
     return Lark(
         grammar,
@@ -113,7 +119,17 @@ def _parser() -> Lark:
         parser="lalr",
         propagate_positions=True,
         maybe_placeholders=True,
+        cache=_grammar_cache() or False,
     )
+
+
+def _grammar_cache() -> str | None:
+    folder = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "seqplan"
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except (OSError, RuntimeError):  # not writable, a file in the way, no home
+        return None
+    return str(folder / "grammar.lark-cache")
 
 
 def _span(meta: lark.tree.Meta) -> Span:

@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from console import seqplan
 
 ROOT = Path(__file__).resolve().parent.parent
 SEQPLAN = Path(sys.executable).parent / "seqplan"
@@ -282,3 +283,21 @@ def test_a_command_loads_only_what_it_needs(args: list[str]) -> None:
     )
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == ""
+
+
+def test_the_grammar_is_cached_per_machine_and_a_bad_cache_is_rebuilt(tmp_path: Path) -> None:
+    args = ("show", "examples/conveyor.yaml")
+    env = {"XDG_CACHE_HOME": str(tmp_path)}
+    first = seqplan(*args, env=env)
+    cached = tmp_path / "seqplan" / "grammar.lark-cache"
+    assert first.returncode == 0 and cached.stat().st_size > 1000
+    again = seqplan(*args, env=env)
+    assert (again.returncode, again.stdout, again.stderr) == (0, first.stdout, first.stderr)
+    cached.write_bytes(b"not a cache")  # half written by another process, say
+    spoilt = seqplan(*args, env=env)
+    assert (spoilt.returncode, spoilt.stdout, spoilt.stderr) == (0, first.stdout, first.stderr)
+    assert cached.stat().st_size > 1000  # written anew
+    blocked = tmp_path / "file"
+    blocked.write_text("a file where the cache folder would go")
+    nowhere = seqplan(*args, env={"XDG_CACHE_HOME": str(blocked)})
+    assert (nowhere.returncode, nowhere.stdout, nowhere.stderr) == (0, first.stdout, first.stderr)
