@@ -8,7 +8,7 @@ from hypothesis import HealthCheck, given, settings
 from oracle import reachable_states
 from planning_models import planning_cases
 
-from seqplan import Model, ModelBuilder, load_model
+from seqplan import Model, ModelBuilder, load_model, load_model_text
 from seqplan.backends.explicit import ExplicitChecker
 from seqplan.backends.sat.invariants import SatChecker
 from seqplan.expr import Not
@@ -140,3 +140,27 @@ def test_sat_and_explicit_checkers_agree(case: tuple[Model, PlanningProblem]) ->
             assert_trace_is_a_run(model, sat.trace, invariant)
     if sat.verdict is Verdict.HOLDS:
         assert explicit.verdict is Verdict.HOLDS
+
+
+DEAD_END = """
+model: dead_end
+resources:
+  m:
+    estimated: {x: "0..3 = 0", y: "0..5 = 0"}
+    controlled:
+      x_up: "x < 3 / x := x + 1"
+      y_up: "y < 5 && x == 0 / y := y + 1"
+"""
+
+
+def test_a_check_after_a_deeper_one_finds_the_shortest_counterexample_into_a_dead_end() -> None:
+    """The unrolling keeps the layers a deeper check encoded; a path that ends where nothing
+    can happen any more (x = 3) must still be found at its own length."""
+    model = load_model_text(DEAD_END, "dead_end.yaml")
+    checker = SatChecker(model)
+    deep = checker.check_invariant(resolve_predicate(model, "m.y != 5"), max_depth=10)
+    assert deep.verdict is Verdict.VIOLATED and deep.trace is not None
+    assert len(deep.trace.steps) == 5
+    short = checker.check_invariant(resolve_predicate(model, "m.x != 3"), max_depth=10)
+    assert short.verdict is Verdict.VIOLATED and short.trace is not None
+    assert [s.transition for s in short.trace.steps] == ["m.x_up"] * 3

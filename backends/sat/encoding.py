@@ -5,9 +5,9 @@ goal, the transitions switched off and the frozen variables are all assumptions,
 from a new state is incremental solving on the same solver, not a new encoding.
 
 States are one-hot (booleans one literal); expressions are Tseitin gates, cached per layer.
-Steps are sequential (exactly one transition: optimal mode, checking) or parallel (a set of
-transitions that can be applied one after another in any order without disturbing each
-other, the specifications or the automatic transitions: fast mode).
+Steps are sequential (one transition each up to the horizon: optimal mode, checking) or
+parallel (a set of transitions that can be applied one after another in any order without
+disturbing each other, the specifications or the automatic transitions: fast mode).
 """
 
 from __future__ import annotations
@@ -73,6 +73,7 @@ class Unrolling(Gates):
         self._vars: dict[tuple[str, Value, int], int] = {}
         self._acts: dict[tuple[str, int], int] = {}
         self._urgent: list[int] = []
+        self._taken: list[int] = []
         self.clauses = 0
         self._analyse()
 
@@ -346,7 +347,12 @@ class Unrolling(Gates):
         for a in others:
             self._add([-urgent, -a])
         if not self.parallel:
-            self._exactly_one(list(acts.values()))
+            # one transition, at the steps a problem's horizon takes (`taken`); the steps after
+            # it (encoded for a longer horizon before) may stand still, so a shorter problem
+            # needs no continuation of the layers that happen to be there
+            self._at_most_one(list(acts.values()))
+            self._taken.append(taken := self._new())
+            self._add([-taken, *acts.values()])
             if i > 0:  # of two commuting steps in a row, the first by name goes first
                 for first, second in self.commuting:
                     self._add([-self._acts[(second, i - 1)], -acts[first]])
@@ -397,6 +403,12 @@ class Unrolling(Gates):
                 self._add([-switch, before, -after])
 
     # selectors for one problem -----------------------------------------------------------
+
+    def taken(self, k: int) -> list[int]:
+        """Assume these literals for: each of the steps 0..k-1 takes a transition (sequential
+        unrollings; a parallel round may be empty)."""
+        self.ensure(k)
+        return [] if self.parallel else self._taken[:k]
 
     def frozen(self, name: str) -> int:
         """Assume this literal to forbid every step to change the variable."""

@@ -59,7 +59,7 @@ class SatChecker:
             for k in range(max_depth + 1):
                 u.ensure(k)
                 bad = -u.pred(invariant, k)
-                answer = u.solve_until([*start, *switches, bad], deadline)
+                answer = u.solve_until([*start, *switches, *u.taken(k), bad], deadline)
                 if answer is None:
                     return CheckResult(
                         Verdict.UNKNOWN, time.monotonic() - started, k - 1, None, "bmc"
@@ -69,7 +69,7 @@ class SatChecker:
                     return CheckResult(
                         Verdict.VIOLATED, time.monotonic() - started, k, trace, "bmc"
                     )
-                step = [*switches, bad, *self._loop_free(u, k)]
+                step = [*switches, *u.taken(k), bad, *self._loop_free(u, k)]
                 step += [u.pred(invariant, i) for i in range(k)]
                 answer = u.solve_until(step, deadline)
                 if answer is None:

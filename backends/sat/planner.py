@@ -19,6 +19,7 @@ import time
 from seqplan import no_plan
 from seqplan.backends.sat.encoding import Unrolling
 from seqplan.backends.sat.linearize import drop_unneeded, linearize
+from seqplan.lower_bound import lower_bound
 from seqplan.model import Model
 from seqplan.planning import (
     Mode,
@@ -108,6 +109,7 @@ class SatPlanner:
     def _assumptions(self, unrolling: Unrolling, problem: PlanningProblem, k: int) -> list[int]:
         unrolling.ensure(k)
         return [
+            *unrolling.taken(k),
             *unrolling.initial(problem.initial),
             *unrolling.switches(problem.disabled),
             *(unrolling.frozen(x) for x in sorted(problem.frozen)),
@@ -124,7 +126,9 @@ class SatPlanner:
         deadline: float,
         token: CancelToken,
     ) -> PlanResult:
-        for k in range(1, problem.max_steps + 1):
+        # no plan is shorter than the relaxation's LM-cut bound: nothing below it is refuted
+        shortest = lower_bound(self.system, problem.initial, problem.goal) or 1
+        for k in range(shortest, problem.max_steps + 1):
             if time.monotonic() >= deadline:  # easy refutations never reach the timer
                 return self._unknown(problem, k, started, token)
             assumptions = self._assumptions(unrolling, problem, k)
