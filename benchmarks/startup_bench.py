@@ -32,9 +32,8 @@ PEGS = ("a", "b", "c")
 def hanoi_yaml(discs: int) -> str:
     """Disc 1 is the smallest; every disc starts on peg a, the goal is all on c."""
     lines = [f"model: hanoi{discs}", "defaults: {max_steps: 100}", "resources:", "  tower:"]
-    lines.append(
-        "    estimated: {" + ", ".join(f"d{d}: '{{a, b, c}} = a'" for d in range(1, discs + 1)) + "}"
-    )
+    discs_on_a = ", ".join(f"d{d}: '{{a, b, c}} = a'" for d in range(1, discs + 1))
+    lines.append("    estimated: {" + discs_on_a + "}")
     lines.append("    controlled:")
     for d in range(1, discs + 1):
         for src in PEGS:
