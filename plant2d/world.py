@@ -46,6 +46,7 @@ from seqplan.plant2d.parts import (
     Tool,
     frame_height,
 )
+from seqplan.plant2d.people import Crew, job_for, station_engine
 from seqplan.plant2d.scene import Circle, Item, Polygon, Scene, Segment
 
 AT_POSE = 0.002
@@ -112,6 +113,15 @@ class World:
         self.people: dict[str, Person] = {}
         self.zones: dict[str, Sensor] = {}
         self._products_made = 0
+        self.crew = Crew(
+            robots=self.robots,
+            frames=self.frames,
+            tools=self.tools,
+            agvs=self.agvs,
+            frozen=self.frozen,
+            dt=self.dt,
+            seeded=self.random,
+        )
         if layout.floor is not None:
             x0, _, x1, _ = layout.bounds
             self.walls.append(
@@ -295,7 +305,7 @@ class World:
             at=first,
         )
         person = self.people[c.name]
-        person.job = self._job(person, person.task)  # where the person goes by default
+        person.job = job_for(person, person.task)  # where the person goes by default
 
     def _build_zones(self, c: Component) -> None:
         self.zones[c.name] = self.sensors.add(
@@ -340,7 +350,7 @@ class World:
             person = self.people[name]
             if value != person.task:
                 person.task = str(value)
-                job = self._job(person, str(value))
+                job = job_for(person, str(value))
                 if person.unasked:  # doing work unasked: the new instruction comes after
                     person.unasked[0] = job
                 else:
@@ -527,7 +537,7 @@ class World:
     def work(self, person: str, task: str) -> None:
         """`person` does `task`'s work without being asked (out of sequence)."""
         who = self.people[person]
-        job = self._job(who, task)
+        job = job_for(who, task)
         if job is not None:
             who.unasked.append(who.job)  # back to it afterwards
             who.job = job
@@ -547,7 +557,7 @@ class World:
             if belt.name not in self.frozen:
                 belt.update()
         for person in self.people.values():
-            self._person(person)
+            self.crew.step(person, self.time)
         for robot in self.robots.values():
             self._move(robot)
             self._couple(robot)
@@ -793,140 +803,6 @@ class World:
                     found = stand
         camera.found = found
 
-    # the person ----------------------------------------------------------------------------
-
-    def _job(self, person: Person, task: str) -> Job | None:
-        work = person.tasks.get(task)
-        if work is None:
-            return None
-        steps: list[str] = []
-        if work.get("guide"):
-            steps.append(f"guide:{work['guide']}")
-        if work.get("place_bolts"):
-            steps.append("place_bolts")
-        tighten = work.get("tighten")
-        if isinstance(tighten, list):
-            steps += [f"tighten:{b}" for b in tighten]
-        if work.get("filters"):
-            steps.append("filters")
-        go = work.get("go")
-        return Job(str(go) if go is not None else None, steps)
-
-    def _person(self, person: Person) -> None:
-        body = person.body
-        if person.name in self.frozen:
-            body.velocity = (0.0, 0.0)
-            return
-        if person.blocking > self.time and person.block_robot is not None:
-            arm = self.robots[person.block_robot]
-            goal: Point | None = (arm.poses[arm.target][0], body.position.y)
-        else:
-            person.block_robot = None
-            job = person.job
-            goal = None if job is None or job.go is None else person.places[job.go]
-            if person.guiding and (
-                job is None or not any(s.startswith("guide:") for s in job.steps)
-            ):
-                person.guiding = False  # let go of the frame when the task is over
-        if goal is not None:
-            dx = goal[0] - body.position.x
-            if abs(dx) <= person.speed * self.dt:
-                body.velocity = (dx / self.dt, 0.0)
-            else:
-                body.velocity = (math.copysign(person.speed, dx), 0.0)
-        else:
-            body.velocity = (0.0, 0.0)
-        standing = goal is not None and abs(goal[0] - body.position.x) < 0.01
-        if standing:
-            for place, zone in person.zones.items():
-                if zone.sees() and abs(person.places[place][0] - body.position.x) < 0.4:
-                    person.at = place
-        job = person.job
-        if job is None or not standing or person.block_robot is not None:
-            return
-        if job.go is not None and person.at != job.go:
-            return
-        while job.steps and self._done(person, job.steps[0]):
-            job.steps.pop(0)
-            job.progress, job.takes = 0.0, None
-        if not job.steps:
-            if person.unasked:  # the unasked work is done: back to the instruction
-                person.job = person.unasked.pop()
-            return
-        step = job.steps[0]
-        if not self._can(person, step):
-            return
-        if job.takes is None:
-            spread = person.jitter * (2 * self.random.random() - 1)
-            job.takes = self._takes(person, step) * (1 + spread)
-        job.progress += self.dt
-        if job.progress >= job.takes:
-            self._finish(person, step)
-            if not step.startswith("guide:"):
-                job.steps.pop(0)
-            job.progress, job.takes = 0.0, None
-
-    def _engine(self) -> Engine | None:
-        for agv in self.agvs.values():
-            if agv.at == "station" and agv.engine is not None:
-                return agv.engine
-        return None
-
-    def _done(self, person: Person, step: str) -> bool:
-        engine = self._engine()
-        if step.startswith("guide:"):
-            frame = self.frames.get(step.split(":", 1)[1])
-            if frame is None or frame.at == "engine":
-                person.guiding = False  # the frame is down: let go
-                return True
-            return False
-        if engine is None:
-            return False
-        if step == "place_bolts":
-            return engine.bolts_in
-        if step.startswith("tighten:"):
-            return engine.state.get(step.split(":", 1)[1], "loose") != "loose"
-        if step == "filters":
-            return engine.filters
-        return True
-
-    def _can(self, person: Person, step: str) -> bool:
-        engine = self._engine()
-        if step.startswith("guide:"):
-            frame = self.frames.get(step.split(":", 1)[1])
-            held = frame is not None and any(
-                t.held is not None and t.held.body is frame.body for t in self.tools.values()
-            )
-            return held and not person.guiding
-        if engine is None:
-            return False
-        on = any(f.shape in engine.zone.inside for f in self.frames.values())
-        if step == "place_bolts":
-            return on
-        if step.startswith("tighten:"):
-            return engine.bolts_in
-        if step == "filters":
-            return on
-        return False
-
-    def _takes(self, person: Person, step: str) -> float:
-        if step.startswith("guide:"):
-            return person.work / 2
-        if step in ("place_bolts", "filters"):
-            return person.work * 2
-        return person.work
-
-    def _finish(self, person: Person, step: str) -> None:
-        engine = self._engine()
-        if step.startswith("guide:"):
-            person.guiding = True
-        elif engine is not None and step == "place_bolts":
-            engine.bolts_in = True
-        elif engine is not None and step.startswith("tighten:"):
-            engine.state[step.split(":", 1)[1]] = "hand"
-        elif engine is not None and step == "filters":
-            engine.filters = True
-
     # pictures ------------------------------------------------------------------------------
 
     def scene(self) -> Scene:
@@ -985,7 +861,9 @@ class World:
                     label=frame.at,
                 )
             )
-        engine = self._engine() or next((a.engine for a in self.agvs.values() if a.engine), None)
+        engine = station_engine(self.agvs) or next(
+            (a.engine for a in self.agvs.values() if a.engine), None
+        )
         if engine is not None and engine.bolts_in:
             for bolt, offset in engine.bolts.items():
                 p = engine.body.local_to_world(offset)
