@@ -18,9 +18,10 @@ from seqplan.plant2d.scene import Scene
 from seqplan.tui.dashboard.rows import Row
 
 SPARK = "▁▂▃▄▅▆▇█"
-REMOVE_UP_TO = 16
-"""Rows a growing log loses at its start one by one; more, and it is built anew (Textual's
-`remove_row` renumbers every row: removing many costs far more than a rebuild)."""
+STALE_UP_TO = 250
+"""Lines a growing log keeps above the digest's window before it is built anew: Textual's
+`remove_row` renumbers every row and lays the screen out again, so a log that dropped its
+oldest lines one by one under a flood of events cost more than all the rest of a redraw."""
 
 
 class PlantView(Protocol):
@@ -77,8 +78,9 @@ class RowTable(DataTable[str | Text]):
         self.clear()
         for row in shown:
             self.add_row(*row.cells, key=row.key if self.keyed else None)
-        for j, column in enumerate(self.columns.values()):  # fit these rows, not past ones
-            column.content_width = self._needed(shown, j, column.label)
+        if not self.keyed:  # fit these rows, not past ones (a log's lines are much alike)
+            for j, column in enumerate(self.columns.values()):
+                column.content_width = self._needed(shown, j, column.label)
         if not shown:
             return
         if self.follow:
@@ -119,8 +121,9 @@ class RowTable(DataTable[str | Text]):
         return max(measure(console, cell, 1) for cell in (label, *(r.cells[j] for r in shown)))
 
     def _append(self, shown: list[Row]) -> bool:
-        """A log that only gained rows at the end and lost some at the start is changed in
-        place (its rows' keys are unique); False when it changed otherwise."""
+        """A log that only gained rows at the end (and lost some at the start, which it keeps
+        up to `STALE_UP_TO`) grows in place (its rows' keys are unique); False when it
+        changed otherwise."""
         old = self._shown
         if not old or not shown:
             return False
@@ -128,16 +131,14 @@ class RowTable(DataTable[str | Text]):
         if shown[0].key not in keys:
             return False
         start = keys.index(shown[0].key)
-        if start > REMOVE_UP_TO:
+        if start > STALE_UP_TO:
             return False
         kept = old[start:]
         if shown[: len(kept)] != kept:
             return False
-        for row in old[:start]:
-            self.remove_row(row.key)
         for row in shown[len(kept) :]:
             self.add_row(*row.cells, key=row.key)
-        self._shown = shown
+        self._shown = old[:start] + shown  # the older lines stay until the next rebuild
         if self.follow:
             self.move_cursor(row=len(shown) - 1)
         return True
