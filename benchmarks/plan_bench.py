@@ -6,8 +6,8 @@
 
 Per point of the fixed grid: model size; encode time (`SatPlanner(model)`); fast mode (the
 first call, which builds any encoding the constructor left for later, then the median of the
-following runs) with plan length and rounds; optimal mode with its length; the fast/optimal
-length ratio; and a replan: from the state after the first third of the fast plan's steps,
+following runs) with plan length and rounds; the LM-cut lower bound; optimal mode with its
+length; the fast/optimal length ratio; and a replan: from the state after the first third of the fast plan's steps,
 planning again with the same planner object (incremental solving), median of the runs.
 Every plan is replayed with `seqplan.planning.replay` before it counts.
 
@@ -33,6 +33,7 @@ from reporting import environment, fixed, ms
 from seqplan.backends.guards import guarded
 from seqplan.domains import Value
 from seqplan.expr import Expr
+from seqplan.lower_bound import lower_bound
 from seqplan.model import Model
 from seqplan.planning import Mode, PlanningProblem, PlanResult, PlanStatus, replay
 from seqplan.system import System
@@ -58,9 +59,12 @@ GRID: tuple[Point, ...] = (
     Point(3, 6),
     Point(4, 6),
     Point(4, 8),
+    Point(2, 8),
+    Point(6, 10),
 )
 """Fixed before any tuning; every point is reported. 3x6 is above thesis size (66
-transitions, 57 specifications, a 17-transition plan); 4x6 and 4x8 are beyond it."""
+transitions, 57 specifications, a 17-transition plan); 4x6 and 4x8 are beyond it; 2x8 and
+6x10 are the scale issue's points (the optimal-mode target, and 200 transitions)."""
 
 TARGET_FAST_MS = 50.0
 TARGET_REPLAN_MS = 20.0
@@ -117,6 +121,8 @@ class Result:
     bits: int
     log2_states: float
     expected_optimal: int
+    lower_bound: int | None = None
+    """LM-cut on the relaxation (`seqplan.lower_bound`): no plan is shorter."""
     encode_ms: float | None = None
     fast: Runs = field(default_factory=Runs)
     optimal: Runs = field(default_factory=Runs)
@@ -126,9 +132,13 @@ class Result:
 
     @property
     def ratio(self) -> float | None:
-        if self.fast.length is None or not self.optimal.length or not self.optimal.proven:
+        """The fast plan's length over the proven optimum, or (an upper bound of that) over
+        the lower bound when the optimum is not known."""
+        if self.fast.length is None:
             return None
-        return self.fast.length / self.optimal.length
+        if self.optimal.length and self.optimal.proven:
+            return self.fast.length / self.optimal.length
+        return self.fast.length / self.lower_bound if self.lower_bound else None
 
     @property
     def target_size(self) -> bool:
@@ -217,6 +227,7 @@ def run_point(point: Point, settings: Settings, optimal: bool, guards: bool = Tr
     system = System(model)
     bound = 2 * result.expected_optimal
     initial = model.initial_state()
+    result.lower_bound = lower_bound(system, initial, goal)
     try:
         gc.collect()
         started = time.perf_counter()
@@ -293,9 +304,9 @@ def sizes_table(results: Sequence[Result]) -> str:
 def results_table(results: Sequence[Result]) -> str:
     lines = [
         "| point | transitions / specs | encode ms | fast ms (first) | fast length (rounds) "
-        "| optimal s | optimal length | fast / optimal | replan ms (from step) "
+        "| lower bound | optimal s | optimal length | fast / optimal | replan ms (from step) "
         "| replan length | targets |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|",
     ]
     for r in results:
         targets = "–"
@@ -307,6 +318,9 @@ def results_table(results: Sequence[Result]) -> str:
                 f"fast {_mark(fast_ok)} replan {_mark(replan_ok)} "
                 f"length {_mark(ratio_ok) if r.ratio is not None else '?'}"
             )
+        ratio = fixed(r.ratio, 2)
+        if r.ratio is not None and not (r.optimal.length and r.optimal.proven):
+            ratio = f"≤ {ratio}"  # against the lower bound
         optimal_s = None if r.optimal.median_ms is None else r.optimal.median_ms / 1000
         optimal_text = fixed(optimal_s, 2)
         if r.optimal.status == PlanStatus.UNKNOWN.value:
@@ -318,7 +332,8 @@ def results_table(results: Sequence[Result]) -> str:
             f"| {r.point} | {r.transitions} / {r.specs} | {fixed(r.encode_ms)} "
             f"| {fixed(r.fast.median_ms)} ({fixed(r.fast.first_ms)}) "
             f"| {_length(r.fast)} ({r.fast.horizon if r.fast.horizon is not None else '–'}) "
-            f"| {optimal_text} | {_length(r.optimal)}{proven} | {fixed(r.ratio, 2)} "
+            f"| {r.lower_bound if r.lower_bound is not None else '–'} "
+            f"| {optimal_text} | {_length(r.optimal)}{proven} | {ratio} "
             f"| {fixed(r.replan.median_ms)} ({r.replan_from_step if r.replan_from_step else '–'}) "
             f"| {_length(r.replan)} | {targets} |"
         )
