@@ -28,6 +28,10 @@ class Encoding:
 
     def __init__(self, model: Model) -> None:
         self.bdd = cudd.BDD()
+        # the declaration order follows the resources, and each specification's sets stay
+        # over a few of them; CUDD's dynamic reordering only costs time there (0.35 s
+        # against 0.57 s for the bolt cell 6×10's forbidden set)
+        self.bdd.configure(reordering=False)
         self.domains: dict[str, Domain] = {n: v.domain for n, v in model.variables.items()}
         self.bits: dict[str, list[str]] = {}
         self.spare: dict[str, list[str]] = {}

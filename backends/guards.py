@@ -16,6 +16,7 @@ import time
 from collections import deque
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
+from functools import cached_property
 from typing import Any
 
 from seqplan.backends.bdd import Encoding, Function, bdd_and, bdd_or
@@ -43,36 +44,69 @@ class ExtractedGuard:
     """The specifications that need the extra guard."""
 
 
-@dataclass(frozen=True)
 class Supervisor:
-    model: Model
-    forbidden: Expr
-    """The states no controlled step may enter: a sum of products."""
-    guards: tuple[ExtractedGuard, ...]
-    seconds: float
+    """The forbidden set, computed at once; the readable guards, only when asked for."""
+
+    def __init__(self, model: Model, enc: Encoding, cones: Sequence[_Cone], seconds: float) -> None:
+        self.model = model
+        self._enc = enc
+        self._cones = tuple(cones)
+        self._rank = {name: i for i, name in enumerate(_literal_order(model))}
+        self.forbidden = _forbidden_expr(enc, self._cones, self._rank)
+        """The states no controlled step may enter: what the runtime and planners check."""
+        self._seconds = seconds
+        self._readable_seconds = 0.0
+
+    @property
+    def seconds(self) -> float:
+        """The time spent so far: the forbidden set, and the readable guards once asked."""
+        return self._seconds + self._readable_seconds
+
+    @cached_property
+    def guards(self) -> tuple[ExtractedGuard, ...]:
+        """Each controlled transition's extra guard as a sum of products, with its causes:
+        what `seqplan guards` shows; the runtime never needs them."""
+        started = time.monotonic()
+        found = tuple(self.guard_of(t) for t in self.model.all_transitions if _controlled(t))
+        self._readable_seconds += time.monotonic() - started
+        return found
+
+    @cached_property
+    def readable_forbidden(self) -> Expr:
+        """The forbidden set as one sum of products, for people (`forbidden` may read
+        "a specification is violated, or ...")."""
+        started = time.monotonic()
+        enc = self._enc
+        bad = bdd_or(enc.bdd, (c.bad for c in self._cones))
+        parts = [readable(enc, bad, self._rank, enc.valid)] if self._cones else []
+        self._readable_seconds += time.monotonic() - started
+        return _disjunction(parts)
+
+    def guard_of(self, t: Transition) -> ExtractedGuard:
+        """The extra guard "the state after `t` is not forbidden", simplified under its care
+        set, and the specifications that need it (those whose own forbidden states it could
+        enter)."""
+        enc = self._enc
+        touched = [c for c in self._cones if c.variables & t.writes]
+        near = bdd_or(enc.bdd, (c.bad for c in touched))
+        valid = enc.valid_of(reads_of(t).union(*(c.variables for c in touched)))
+        care = valid & enc.enabled(t) & enc.changes(t) & ~near
+        allowed = enc.after(t, valid & ~near)
+        if care & ~allowed == enc.bdd.false:
+            return ExtractedGuard(t.name, t.guard, TRUE)
+        extra = readable(enc, allowed, self._rank, care)
+        causes = [
+            c.spec.name for c in touched if care & ~enc.after(t, valid & ~c.bad) != enc.bdd.false
+        ]
+        return ExtractedGuard(t.name, t.guard, extra, tuple(dict.fromkeys(causes)))
 
     def guarded(self) -> Model:
-        """The model with every controlled transition's guard extended."""
-        extra = {g.transition: g.extra for g in self.guards if g.extra != TRUE}
-
-        def extend(t: Transition) -> Transition:
-            if t.kind is not TransitionKind.CONTROLLED:
-                return t
-            return replace(t, extracted=extra.get(t.name))  # None: nothing (any more)
-
-        return replace(
-            self.model,
-            resources=tuple(
-                replace(r, transitions=tuple(extend(t) for t in r.transitions))
-                for r in self.model.resources
-            ),
-            transitions=tuple(extend(t) for t in self.model.transitions),
-            forbidden=self.forbidden,
-        )
+        """The model with its forbidden set: every controlled step must end outside it."""
+        return replace(self.model, forbidden=self.forbidden)
 
 
 def guarded(model: Model) -> Model:
-    """The model with its extracted guards; raises `ModelErrors` for the diagnostics."""
+    """The model with its forbidden set; raises `ModelErrors` for the diagnostics."""
     return extract_guards(model).guarded()
 
 
@@ -80,11 +114,12 @@ def extract_guards(model: Model) -> Supervisor:
     """Synthesize the supervisor; a forbidden initial state, a specification no controller can
     protect, or specifications that forbid every state are `ModelErrors` with a witness.
 
-    The forbidden set is computed per group of specifications that share variables, directly
-    or through the uncontrollable transitions that connect them: no uncontrollable transition
-    crosses from one group into another, so the least fixed point is the union of the groups'
-    own ones, and each controlled transition needs only the groups it writes into. Work then
-    grows with the groups, not with the product of the model's parts."""
+    The forbidden set is computed per specification, over its cone: its variables and, again
+    and again, what the uncontrollable transitions that write into them read. The step "some
+    uncontrollable transition leads into the set" distributes over unions, so the least fixed
+    point from all violations is the union of each specification's own; and each one's is
+    over a few resources, however large the model. A controlled transition then needs only
+    the cones it writes into."""
     started = time.monotonic()
     enc = Encoding(model)
     uncontrollable = [
@@ -96,130 +131,53 @@ def extract_guards(model: Model) -> Supervisor:
     for t in uncontrollable:
         for name in t.writes:
             writers.setdefault(name, []).append(t)
-    groups = [
-        _Group.of(enc, specs, names, writers)
-        for specs, names in _spec_groups(model, uncontrollable)
-    ]
-    bad = bdd_or(enc.bdd, (g.bad for g in groups)) & enc.valid
-    _check_initial(model, enc, bad)
-    rank = {name: i for i, name in enumerate(_literal_order(model))}
-    spec_rank = {s.name: i for i, s in enumerate(model.all_specs)}
-    group_of = {name: g for g in groups for name in g.variables}
-    controlled = [t for t in model.all_transitions if t.kind is TransitionKind.CONTROLLED]
-    guards = []
-    for t in controlled:
-        touched = list({id(group_of[x]): group_of[x] for x in t.writes if x in group_of}.values())
-        near = bdd_or(enc.bdd, (g.bad for g in touched))
-        valid = enc.valid_of(reads_of(t).union(*(g.variables for g in touched)))
-        care = valid & enc.enabled(t) & enc.changes(t) & ~near
-        allowed = enc.after(t, valid & ~near)
-        if care & ~allowed == enc.bdd.false:
-            guards.append(ExtractedGuard(t.name, t.guard, TRUE))
-            continue
-        extra = readable(enc, allowed, rank, care)
-        assert enc.pred(extra) & care == allowed & care, t.name
-        causes = [
-            spec.name
-            for g in touched
-            for spec in g.specs
-            if care & ~enc.after(t, valid & ~g.bad_of(spec)) != enc.bdd.false
-        ]
-        causes.sort(key=spec_rank.__getitem__)
-        guards.append(ExtractedGuard(t.name, t.guard, extra, tuple(causes)))
-    forbidden = _disjunction([readable(enc, g.bad, rank, g.valid) for g in groups])
-    return Supervisor(model, forbidden, tuple(guards), time.monotonic() - started)
+    cones = [_Cone(enc, spec, writers) for spec in model.all_specs]
+    _check_initial(model, enc, cones)
+    return Supervisor(model, enc, cones, time.monotonic() - started)
 
 
-def _spec_groups(
-    model: Model, uncontrollable: Sequence[Transition]
-) -> list[tuple[list[Spec], frozenset[str]]]:
-    """The specifications in groups that no uncontrollable transition connects (union-find
-    over variables: a specification joins what it reads, a transition what it touches)."""
-    parent: dict[str, str] = {}
+def _controlled(t: Transition) -> bool:
+    return t.kind is TransitionKind.CONTROLLED
 
-    def root(x: str) -> str:
-        parent.setdefault(x, x)
-        while parent[x] != x:
-            parent[x] = parent[parent[x]]
-            x = parent[x]
-        return x
 
-    def join(names: frozenset[str]) -> None:
-        first, *rest = names or (None,)
-        if first is None:
-            return
-        for other in rest:
-            parent[root(other)] = root(first)
-        root(first)
-
-    for spec in model.all_specs:
-        join(variables_of(spec.predicate))
-    for t in uncontrollable:
-        join(reads_of(t))
-    members: dict[str, set[str]] = {}
-    for name in parent:
-        members.setdefault(root(name), set()).add(name)
-    groups: dict[str, list[Spec]] = {}
-    constant: list[Spec] = []  # a specification that reads nothing (`false`) is its own group
-    for spec in model.all_specs:
-        names = variables_of(spec.predicate)
-        if names:
-            groups.setdefault(root(next(iter(names))), []).append(spec)
+def _forbidden_expr(enc: Encoding, cones: Sequence[_Cone], rank: Mapping[str, int]) -> Expr:
+    """Per specification, "it is violated" as written, or where the world alone takes the
+    state into a violation as a sum of products over the rest: exact, and as small as the
+    specifications (one sum of products of their union can run to thousands of products)."""
+    parts: list[Expr] = []
+    for c in cones:
+        if c.bad & ~c.violations == enc.bdd.false:
+            parts.append(Not(c.spec.predicate))
         else:
-            constant.append(spec)
-    found = [(specs, frozenset(members[key])) for key, specs in groups.items()]
-    return found + [([spec], frozenset()) for spec in constant]
+            rest = readable(enc, c.bad, rank, c.valid & ~c.violations)
+            parts.append(Binary("||", Not(c.spec.predicate), rest))
+    return _disjunction(parts)
 
 
-class _Group:
-    """Specifications with the forbidden states they need, over their own variables only."""
+class _Cone:
+    """One specification with the states it forbids, over its cone's variables only."""
 
     def __init__(
-        self,
-        enc: Encoding,
-        specs: Sequence[Spec],
-        moves: Sequence[Transition],
-        enabled: dict[str, Function],
-        valid: Function,
-        variables: frozenset[str],
+        self, enc: Encoding, spec: Spec, writers: Mapping[str, Sequence[Transition]]
     ) -> None:
-        self.enc = enc
-        self.specs = tuple(specs)
-        self.moves = moves
-        self.enabled = enabled
-        self.valid = valid
-        self.variables = variables
-        self.bad = _fixed_point(enc, moves, enabled, _violations(enc, specs, valid))
-        self._own: dict[str, Function] = {}
-
-    @classmethod
-    def of(
-        cls,
-        enc: Encoding,
-        specs: Sequence[Spec],
-        variables: frozenset[str],
-        writers: Mapping[str, Sequence[Transition]],
-    ) -> _Group:
         """`writers`: the uncontrollable transitions that write each variable."""
-        into = {id(t): t for name in variables for t in writers.get(name, ())}
-        moves = sorted(into.values(), key=lambda t: t.name)
-        valid = enc.valid_of(variables)
-        enabled = {t.name: enc.enabled(t) & valid for t in moves}
-        return cls(enc, specs, moves, enabled, valid, variables)
-
-    def bad_of(self, spec: Spec) -> Function:
-        """The states one specification alone forbids (to name the causes of a guard)."""
-        if spec.name not in self._own:
-            own = _violations(self.enc, (spec,), self.valid)
-            self._own[spec.name] = _fixed_point(self.enc, self.moves, self.enabled, own)
-        return self._own[spec.name]
-
-
-def _violations(enc: Encoding, specs: Sequence[Spec], valid: Function) -> Function:
-    ok = enc.bdd.true
-    for spec in specs:
-        ok &= enc.pred(spec.predicate)
-    return valid & ~ok
+        self.spec = spec
+        variables = set(variables_of(spec.predicate))
+        moves: dict[str, Transition] = {}
+        frontier = list(variables)
+        while frontier:
+            for t in writers.get(frontier.pop(), ()):
+                if t.name not in moves:
+                    moves[t.name] = t
+                    new = reads_of(t) - variables
+                    variables |= new
+                    frontier += new
+        self.variables = frozenset(variables)
+        self.valid = enc.valid_of(sorted(self.variables))
+        ordered = [moves[name] for name in sorted(moves)]
+        enabled = {t.name: enc.enabled(t) & self.valid for t in ordered}
+        self.violations = self.valid & ~enc.pred(spec.predicate)
+        self.bad = _fixed_point(enc, ordered, enabled, self.violations)
 
 
 def _fixed_point(
@@ -241,11 +199,11 @@ def _fixed_point(
 # diagnostics ---------------------------------------------------------------------------
 
 
-def _check_initial(model: Model, enc: Encoding, bad: Function) -> None:
+def _check_initial(model: Model, enc: Encoding, cones: Sequence[_Cone]) -> None:
     state = model.initial_state()
-    if not enc.holds(bad, state):
+    if not any(enc.holds(c.bad, state) for c in cones):
         return
-    if enc.valid & ~bad == enc.bdd.false:
+    if enc.valid & ~bdd_or(enc.bdd, (c.bad for c in cones)) == enc.bdd.false:
         listed = ", ".join(s.name for s in model.all_specs)
         message = (
             f"the specifications ({listed}) forbid every state: from each, the world alone can"

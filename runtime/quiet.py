@@ -60,7 +60,7 @@ def _enabled(t: Transition, domains: dict[str, Domain]) -> Expr:
             changes.append(Binary("!=", Var(action.target), action.value))
     if not changes:
         return Const(False)
-    return _conjunction([t.full_guard, *inside, _disjunction(changes)])
+    return _conjunction([t.guard, *inside, _disjunction(changes)])
 
 
 def _stays_inside(value: Expr, domain: RangeDomain) -> bool:

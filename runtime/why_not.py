@@ -194,24 +194,27 @@ def _transition(engine: Engine, t: CompiledTransition) -> WhyNot:
 
 
 def _extracted(engine: Engine, t: CompiledTransition, state: State) -> list[Reason]:
-    extra = t.transition.extracted
-    if extra is None or holds(extra, state):
+    """Its own guard holds and it would change the state, but every way of taking it ends in
+    a forbidden state: its extracted guard is false (`seqplan guards` shows it)."""
+    system = engine.system
+    if system.forbidden is None or system.enabled(t, state):
         return []
     # what the step would do if guard extraction allowed it: its own guard and actions
-    after = next(successors(t.transition, state, engine.system.domains), None)
-    text = "its extracted guard is false: " + format_expr(extra)
-    detail: dict[str, Any] = {"extracted": format_expr(extra)}
-    if after is not None:
-        violated = [s.name for s in engine.system.violated_specs(after)]
-        if violated:
-            text += f" (the step would violate {', '.join(violated)})"
-            detail["violates"] = violated
-        else:
-            path = _way_to_violation(engine, after)
-            if path is not None:
-                steps, spec = path
-                text += f" (after it, {', then '.join(steps)} could happen and violate {spec})"
-                detail |= {"then": steps, "violates": [spec]}
+    after = next(successors(t.transition, state, system.domains), None)
+    if after is None:
+        return []
+    text = "its extracted guard is false: the state after it is forbidden"
+    detail: dict[str, Any] = {}
+    violated = [s.name for s in system.violated_specs(after)]
+    if violated:
+        text += f" (the step would violate {', '.join(violated)})"
+        detail["violates"] = violated
+    else:
+        path = _way_to_violation(engine, after)
+        if path is not None:
+            steps, spec = path
+            text += f" (after it, {', then '.join(steps)} could happen and violate {spec})"
+            detail |= {"then": steps, "violates": [spec]}
     return [Reason("extracted_guard", text, detail)]
 
 

@@ -79,18 +79,11 @@ class Transition:
     """Seconds an effect may take once the plan waits for it; None: never timed."""
     resource: str | None = None
     doc: str = ""
-    extracted: Expr | None = None
-    """The guard added by guard extraction (SEMANTICS §6), if any: taken with `guard`."""
     location: Location | None = field(default=None, compare=False, repr=False)
 
     @property
     def local_name(self) -> str:
         return self.name.rsplit(".", 1)[-1] if self.resource else self.name
-
-    @property
-    def full_guard(self) -> Expr:
-        """The guard that decides whether the transition may be taken."""
-        return self.guard if self.extracted is None else Binary("&&", self.guard, self.extracted)
 
     @cached_property
     def writes(self) -> frozenset[str]:

@@ -182,7 +182,7 @@ def dependencies(system: System, transitions: Sequence[str]) -> tuple[frozenset[
         written = t.writes
         touched = [v for v in spec_vars if v & written]
         touched += [v for v in automatic_reads if v & written]
-        reads.append(reads_of(t).union(*touched))
+        reads.append(system.reads(t).union(*touched))
         writes.append(written)
     result = []
     for j in range(len(transitions)):

@@ -67,12 +67,13 @@ def compile_transition(transition: Transition) -> CompiledTransition:
         (a.target, compile_expr(a.value)) for a in transition.actions if a.value is not None
     )
     free = tuple(a.target for a in transition.actions if a.value is None)
-    return CompiledTransition(transition, compile_expr(transition.full_guard), fixed, free)
+    return CompiledTransition(transition, compile_expr(transition.guard), fixed, free)
 
 
 def reads_of(transition: Transition) -> frozenset[str]:
-    """Variables a transition's enabledness depends on: its guard, right-hand sides, targets."""
-    found = set(variables_of(transition.full_guard))
+    """Variables a transition's enabledness depends on: its guard, right-hand sides, targets
+    (on a guarded model a controlled one's also depend on the forbidden set: `System.reads`)."""
+    found = set(variables_of(transition.guard))
     for action in transition.actions:
         found.add(action.target)
         if action.value is not None:
@@ -117,8 +118,8 @@ class System:
             and (spontaneous or not (t.kind is TransitionKind.EFFECT and t.timeout is None))
         ]
         self.forbidden = None if model.forbidden is None else compile_expr(model.forbidden)
-        """Where guard extraction ran: the states no controlled step may enter. The extended
-        guards keep deterministic steps out; a free action's choice is checked here."""
+        """Where guard extraction ran: the states no controlled step may enter, checked on
+        each successor (SEMANTICS §6's extra guard, "the state after it is not forbidden")."""
         self.transitions = tuple(compile_transition(t) for t in chosen)
         self.by_name = {t.name: t for t in self.transitions}
         self.automatic = tuple(t for t in self.transitions if t.kind is TransitionKind.AUTOMATIC)
@@ -145,6 +146,23 @@ class System:
     def variables(self) -> tuple[str, ...]:
         return tuple(self.domains)
 
+    def reads(self, transition: Transition) -> frozenset[str]:
+        """`reads_of`, and for a controlled transition of a guarded model the variables of
+        each part of the forbidden set that it writes into: whether it may be taken depends
+        on them (a part it does not write into stays false, from an allowed state)."""
+        found = reads_of(transition)
+        if transition.kind is not TransitionKind.CONTROLLED:
+            return found
+        near = [v for v in self._forbidden_parts if v & transition.writes]
+        return found.union(*near)
+
+    @cached_property
+    def _forbidden_parts(self) -> tuple[frozenset[str], ...]:
+        """The variables of each disjunct of the forbidden set."""
+        if self.model.forbidden is None:
+            return ()
+        return tuple(variables_of(part) for part in _chain(self.model.forbidden, "||"))
+
     def successors(
         self, transition: CompiledTransition, state: State
     ) -> Iterator[dict[str, Value]]:
@@ -157,14 +175,15 @@ class System:
             if not self.domains[target].contains(value):
                 return
             updates[target] = value
+        forbidden = self.forbidden if transition.kind is TransitionKind.CONTROLLED else None
         if not transition.free:
             if any(state[k] != v for k, v in updates.items()):
                 after = dict(state)
                 after.update(updates)
-                yield after
+                if forbidden is None or not forbidden(after):
+                    yield after
             return
         choices = [self.domains[name].values() for name in transition.free]
-        forbidden = self.forbidden if transition.kind is TransitionKind.CONTROLLED else None
         for picked in itertools.product(*choices):
             after = dict(state)
             after.update(updates)

@@ -26,7 +26,7 @@ from oracle import key_of, shortest_plan
 from planning_models import planning_cases
 
 from seqplan.adhoc import with_goal_intention
-from seqplan.backends.guards import guarded
+from seqplan.backends.guards import extract_guards, guarded
 from seqplan.domains import Value
 from seqplan.errors import ModelErrors
 from seqplan.expr import TRUE, Var, format_expr
@@ -155,8 +155,9 @@ def _guarded(model: Model) -> Model | None:
         return None
 
 
-def _has_extracted_guards(model: Model) -> bool:
-    return any(t.extracted is not None for t in model.all_transitions)
+def has_extracted_guards(model: Model) -> bool:
+    """Whether guard extraction restricts some controlled transition of the model."""
+    return any(g.extra != TRUE for g in extract_guards(model).guards)
 
 
 @st.composite
@@ -208,7 +209,7 @@ def engine_cases(
         ready = None if case is None else _guarded(case[0])
         if ready is None:
             continue
-        if want == "an extracted guard" and not _has_extracted_guards(ready) and not last:
+        if want == "an extracted guard" and not has_extracted_guards(ready) and not last:
             continue
         break
     else:

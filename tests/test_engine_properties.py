@@ -40,6 +40,7 @@ from engine_models import (
     deterministic_world,
     engine_cases,
     forbidden_states,
+    has_extracted_guards,
     oracle_finds_plan,
     world_of,
 )
@@ -197,7 +198,7 @@ def test_no_specification_is_violated_and_every_run_ends_with_a_reason(case: Eng
     event(f"ended: {run.summary.end_reason.split(':')[0].split(' (')[0]}")
     event(f"faults: {'yes' if case.faults else 'no'}")
     event(f"operator commands: {'yes' if case.commands else 'no'}")
-    guards = any(t.transition.extracted is not None for t in run.engine.system.transitions)
+    guards = has_extracted_guards(run.engine.system.model)
     specs = "with extracted guards" if guards else "yes" if run.engine.system.specs else "no"
     event(f"specifications: {specs}")
     assert_safe_and_ended(run, SAFE_UNTIL)

@@ -136,15 +136,21 @@ def assert_maximally_permissive(model: Model) -> None:
     supervisor = extract_guards(model)
     plain = System(model)
     safe = System(supervisor.guarded())
+    extra = {g.transition: g.extra for g in supervisor.guards}
     for state in all_states(model):
         assert holds(supervisor.forbidden, state) == (key(state) in bad)
+        assert holds(supervisor.readable_forbidden, state) == (key(state) in bad)
         if key(state) in bad:
             continue
         for t in plain.transitions:
             if t.kind is not TransitionKind.CONTROLLED:
                 continue
-            allowed = [a for a in plain.successors(t, state) if key(a) not in bad]
+            unguarded = list(plain.successors(t, state))
+            allowed = [a for a in unguarded if key(a) not in bad]
             assert list(safe.successors(safe.by_name[t.name], state)) == allowed, (t.name, state)
+            # the readable guard `seqplan guards` shows says the same, under its care set
+            if unguarded:
+                assert holds(extra[t.name], state) == bool(allowed), (t.name, state)
 
 
 def grouped_cell(seed: int) -> Model:

@@ -226,6 +226,7 @@ def test_the_assembly_cell_gets_its_gripper_back_from_an_operator_and_finishes()
     assert run.intention_states("assemble")[-1] == "done" and not run.violations
 
     alone = run_scenario(model, faults=faults, until=120.0)
+    # the suggested plan stops the camera with its own `done` (no recalibration needed)
     assert alone.summary.end_reason.startswith(
-        "what remains is stuck: waiting for an operator to confirm camera.recalibrate"
+        "what remains is stuck: waiting for an operator to confirm robot.hang_up_gripper"
     )

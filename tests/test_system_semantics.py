@@ -4,8 +4,8 @@ Random models (`model_strategies.models()`, every kind of variable, transition a
 free choices and operations included) and random states, each a value from every variable's
 domain, whether reachable or not: every transition has the same successors in `System` as in
 `semantics.successors`, and every compiled guard, right-hand side and specification has the
-value `semantics.evaluate` gives. On a guarded model `System` also applies the extracted
-guards and keeps the free choices of controlled transitions out of the forbidden set.
+value `semantics.evaluate` gives. On a guarded model `System` also keeps every successor of
+a controlled transition out of the forbidden set.
 """
 
 from __future__ import annotations
@@ -56,7 +56,7 @@ def expressions(model: Model) -> list[Expr]:
     """Every guard, right-hand side and specification of the model."""
     found: list[Expr] = [s.predicate for s in model.all_specs]
     for t in every_system(model).transitions:
-        found.append(t.transition.full_guard)
+        found.append(t.transition.guard)
         found += [a.value for a in t.transition.actions if a.value is not None]
     return found
 
@@ -95,18 +95,16 @@ def test_compiled_expressions_evaluate_as_semantics(
 def guarded_successors(
     model: Model, t: CompiledTransition, state: Mapping[str, Value]
 ) -> list[dict[str, Value]]:
-    """What a guarded model's transition may do, by `semantics`: its own successors where the
-    extracted guard holds too, without the free choices of a controlled transition that end
-    in the forbidden set (SEMANTICS §6)."""
+    """What a guarded model's transition may do, by `semantics`: its own successors, for a
+    controlled transition only those that do not end in the forbidden set (SEMANTICS §6)."""
     assert model.forbidden is not None
     transition = t.transition
-    free = any(a.value is None for a in transition.actions)
-    checked = transition.kind is TransitionKind.CONTROLLED and free
+    checked = transition.kind is TransitionKind.CONTROLLED
     domains = {name: v.domain for name, v in model.variables.items()}
     return [
         after
         for after in successors(transition, state, domains)
-        if holds(transition.full_guard, state) and not (checked and holds(model.forbidden, after))
+        if not (checked and holds(model.forbidden, after))
     ]
 
 
@@ -148,15 +146,13 @@ def test_a_guarded_system_on_every_state_of_a_small_cell() -> None:
     model = chosen_place()
     system = every_system(model)
     domains = system.domains
-    cut_by_guard = cut_by_forbidden = 0
+    cut: set[str] = set()
     for values in itertools.product(*(d.values() for d in domains.values())):
         state = dict(zip(domains, values, strict=True))
         for t in system.transitions:
             expected = guarded_successors(model, t, state)
             assert frozen(system.successors(t, state)) == frozen(expected), (t.name, state)
-            unguarded = list(successors(t.transition, state, domains))
-            if not holds(t.transition.full_guard, state):
-                cut_by_guard += bool(unguarded)
-            else:
-                cut_by_forbidden += len(unguarded) > len(expected)
-    assert cut_by_guard and cut_by_forbidden  # both rules were tested, not only the guards
+            if len(list(successors(t.transition, state, domains))) > len(expected):
+                cut.add(t.name)
+    # a deterministic step and a free choice were both kept out, somewhere
+    assert cut == {"conveyor.start", "robot.choose"}

@@ -85,7 +85,7 @@ class Unrolling(Gates):
         for t in ts:
             for x in t.transition.writes:
                 self.writers[x].append(t.name)
-            for x in reads_of(t.transition):
+            for x in self.system.reads(t.transition):
                 self.readers[x].append(t.name)
         automatic_reads = [reads_of(a.transition) for a in self.system.automatic]
         self.triggers = [

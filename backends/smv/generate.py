@@ -6,7 +6,7 @@ The same transition system as the SAT encoding and `seqplan.system` (SEMANTICS Â
   domains;
 - automatic transitions are urgent: while one is enabled, nothing else may happen;
 - the resource specifications are `INVAR`s, so no step enters a state that violates one;
-- a controlled free choice (`x := ?`) may not enter a forbidden state (guard extraction).
+- a controlled step may not enter a forbidden state (guard extraction).
 
 For checking (`check_model`), every transition of the open loop is in it, spontaneous effects
 included, and a state where nothing can happen stays as it is (an explicit "no transition"
@@ -69,7 +69,6 @@ class _After:
     """One way a transition can leave a state: the value of each written variable."""
 
     values: dict[str, Expr]
-    free: bool
 
 
 class _Builder:
@@ -128,7 +127,7 @@ class _Builder:
         for picked in itertools.product(*choices):
             values = dict(fixed)
             values.update((name, Const(v)) for name, v in zip(free, picked, strict=True))
-            yield _After(values, bool(free))
+            yield _After(values)
 
     def in_domains(self, after: _After) -> list[Expr]:
         found: list[Expr] = []
@@ -146,19 +145,19 @@ class _Builder:
 
     def possible(self, t: CompiledTransition, after: _After, *, checked: bool) -> Expr:
         """`t` can lead to `after` from here; `checked`: also no specification broken and,
-        for a controlled free choice, no forbidden state entered."""
+        for a controlled transition, no forbidden state entered."""
         parts = [*self.in_domains(after), self.changes(after)]
         if checked:
             for spec, _ in self.system.specs_touching(t.transition.writes):
                 parts.append(substitute(spec.predicate, after.values))
             forbidden = self.model.forbidden
-            if forbidden is not None and after.free and t.kind is TransitionKind.CONTROLLED:
+            if forbidden is not None and t.kind is TransitionKind.CONTROLLED:
                 parts.append(Not(substitute(forbidden, after.values)))
         return _conjunction(parts)
 
     def enabled(self, t: CompiledTransition, *, checked: bool) -> Expr:
         options = [self.possible(t, after, checked=checked) for after in self.afters(t)]
-        return _conjunction([t.transition.full_guard, _disjunction(options)])
+        return _conjunction([t.transition.guard, _disjunction(options)])
 
     # the module -------------------------------------------------------------------------
 
@@ -172,7 +171,7 @@ class _Builder:
     def step(self, t: CompiledTransition, urgent: str | None, forbidden: str | None) -> str:
         transition = t.transition
         writes = transition.writes
-        parts = [self.text(transition.full_guard)]
+        parts = [self.text(transition.guard)]
         if urgent is not None and t.kind is not TransitionKind.AUTOMATIC:
             parts.append(f"!{urgent}")
         for action in transition.actions:
@@ -181,8 +180,7 @@ class _Builder:
         parts.append(
             "!(" + " & ".join(f"next({self.var(w)}) = {self.var(w)}" for w in sorted(writes)) + ")"
         )
-        free = any(a.value is None for a in transition.actions)
-        if forbidden is not None and free and t.kind is TransitionKind.CONTROLLED:
+        if forbidden is not None and t.kind is TransitionKind.CONTROLLED:
             parts.append(f"!next({forbidden})")
         parts += [
             f"next({self.var(n)}) = {self.var(n)}" for n in self.system.domains if n not in writes
@@ -195,7 +193,7 @@ class _Builder:
         urgent = self.urgency(transitions)
         forbidden = None
         if self.model.forbidden is not None and any(
-            t.kind is TransitionKind.CONTROLLED and t.free for t in transitions
+            t.kind is TransitionKind.CONTROLLED for t in transitions
         ):
             forbidden = self.define(
                 "_forbidden", self.text(self.model.forbidden), "guard extraction's forbidden set"
@@ -457,7 +455,7 @@ def _falsifies(b: _Builder, t: CompiledTransition, goal: Expr) -> Expr:
         _conjunction([b.possible(t, after, checked=False), Not(substitute(goal, after.values))])
         for after in b.afters(t)
     ]
-    return _conjunction([t.transition.full_guard, _disjunction(options)])
+    return _conjunction([t.transition.guard, _disjunction(options)])
 
 
 def _differs(variable: Var, value: Expr) -> Expr:
