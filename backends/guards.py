@@ -328,16 +328,15 @@ def _cube(bdd: Any, cube: Cube) -> Function:
 
 def _term_of_cube(enc: Encoding, cube: Cube, owner: dict[str, str]) -> Term | None:
     """A cube over bits as literals over variables (the values whose codes fit the cube)."""
-    fixed: dict[str, dict[str, bool]] = {}
+    fixed: dict[str, tuple[int, int]] = {}  # per variable: the bits the cube fixes, and to what
     for bit, value in cube.items():
-        fixed.setdefault(owner[bit], {})[bit] = value
+        name = owner[bit]
+        mask, want = fixed.get(name, (0, 0))
+        k = 1 << enc.bits[name].index(bit)
+        fixed[name] = (mask | k, want | k if value else want)
     term: Term = []
-    for name, bits in fixed.items():
-        values = tuple(
-            v
-            for v in enc.domains[name].values()
-            if all(dict(_bits_of(enc, name, v))[b] == want for b, want in bits.items())
-        )
+    for name, (mask, want) in fixed.items():
+        values = tuple(v for v in enc.domains[name].values() if _code(enc, name, v) & mask == want)
         if not values:
             return None  # only codes no value has: the cube covers no state
         if len(values) < enc.domains[name].size():
@@ -406,12 +405,11 @@ def _in_domain_order(enc: Encoding, name: str, values: tuple[Value, ...]) -> tup
     return tuple(v for v in enc.domains[name].values() if v in values)
 
 
-def _bits_of(enc: Encoding, name: str, value: Value) -> list[tuple[str, bool]]:
-    bits = enc.bits[name]
+def _code(enc: Encoding, name: str, value: Value) -> int:
+    """The value's code in the variable's bits (a boolean is its one bit)."""
     if isinstance(enc.domains[name], BoolDomain):
-        return [(bits[0], bool(value))]
-    code = enc.code(name, value)
-    return [(bit, bool(code >> k & 1)) for k, bit in enumerate(bits)]
+        return int(bool(value))
+    return enc.code(name, value)
 
 
 def _literal(domain: Domain, name: str, values: tuple[Value, ...]) -> Expr:
