@@ -89,8 +89,12 @@ class Supervisor:
         enc = self._enc
         touched = [c for c in self._cones if c.variables & t.writes]
         near = bdd_or(enc.bdd, (c.bad for c in touched))
-        valid = enc.valid_of(reads_of(t).union(*(c.variables for c in touched)))
-        care = valid & enc.enabled(t) & enc.changes(t) & ~near
+        support = reads_of(t).union(*(c.variables for c in touched))
+        valid = enc.valid_of(support)
+        # the current state is not forbidden: by the cones over the guard's variables (the
+        # others are independent of it), a don't-care that keeps the guard short
+        around = bdd_or(enc.bdd, (c.bad for c in self._cones if c.variables & support))
+        care = valid & enc.enabled(t) & enc.changes(t) & ~around
         allowed = enc.after(t, valid & ~near)
         if care & ~allowed == enc.bdd.false:
             return ExtractedGuard(t.name, t.guard, TRUE)
