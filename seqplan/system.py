@@ -157,6 +157,19 @@ class System:
         return found.union(*near)
 
     @cached_property
+    def forbidden_beyond_specs(self) -> Expr | None:
+        """The forbidden set less its parts "a specification is violated": the same set
+        wherever every specification holds (what a SAT encoding states anyway)."""
+        if self.model.forbidden is None:
+            return None
+        violated = {Not(s.predicate) for s in self.specs}
+        parts = [p for p in _chain(self.model.forbidden, "||") if p not in violated]
+        result: Expr = Const(False)
+        for part in parts:
+            result = part if result == Const(False) else Binary("||", result, part)
+        return result
+
+    @cached_property
     def _forbidden_parts(self) -> tuple[frozenset[str], ...]:
         """The variables of each disjunct of the forbidden set."""
         if self.model.forbidden is None:

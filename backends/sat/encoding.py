@@ -282,7 +282,7 @@ class Unrolling(Gates):
         for spec in self.system.specs:
             self._add([self.pred(spec.predicate, i)])
 
-        forbidden = self.system.model.forbidden
+        forbidden = self.system.forbidden_beyond_specs  # the specifications hold anyway
         if forbidden is not None and not self.recovery:
             # guard extraction's forbidden states, once per state, as a unit clause the solver
             # simplifies with: equivalent to every controlled step's extracted guard, since
@@ -369,7 +369,7 @@ class Unrolling(Gates):
         """In a recovery unrolling (the start may be forbidden): a step ends in a forbidden
         state only if it started in one and took no controlled transition, which is what the
         extracted guards say; out of a forbidden state, one transition at a time."""
-        forbidden = self.system.model.forbidden
+        forbidden = self.system.forbidden_beyond_specs  # the specifications hold anyway
         if forbidden is None or not self.recovery:
             return
         before, after = self.pred(forbidden, i), self.pred(forbidden, i + 1)
