@@ -148,8 +148,10 @@ class System:
 
     def reads(self, transition: Transition) -> frozenset[str]:
         """`reads_of`, and for a controlled transition of a guarded model the variables of
-        each part of the forbidden set that it writes into: whether it may be taken depends
-        on them (a part it does not write into stays false, from an allowed state)."""
+        each part of the forbidden set beyond the specifications that it writes into:
+        whether it may be taken depends on them (a part it does not write into stays false,
+        from an allowed state; the specifications' variables every user of this adds
+        already, as those of the specifications a step touches)."""
         found = reads_of(transition)
         if transition.kind is not TransitionKind.CONTROLLED:
             return found
@@ -171,10 +173,10 @@ class System:
 
     @cached_property
     def _forbidden_parts(self) -> tuple[frozenset[str], ...]:
-        """The variables of each disjunct of the forbidden set."""
-        if self.model.forbidden is None:
+        """The variables of each disjunct of the forbidden set beyond the specifications."""
+        if self.forbidden_beyond_specs is None:
             return ()
-        return tuple(variables_of(part) for part in _chain(self.model.forbidden, "||"))
+        return tuple(variables_of(part) for part in _chain(self.forbidden_beyond_specs, "||"))
 
     def successors(
         self, transition: CompiledTransition, state: State

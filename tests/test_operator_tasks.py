@@ -91,8 +91,10 @@ def test_an_acknowledgement_that_cannot_be_true_is_refused() -> None:
 def test_the_assembly_cell_instructs_its_operator() -> None:
     run = run_scenario(model_from("examples/assembly_cell.yaml"))
     shown = [(e.instruction, e.expected) for e in instructions(run.events)]
-    assert shown[0] == ("task = lift", ("operator.go_left", "operator.take_frame"))
-    assert shown[1] == ("task = none", ("operator.let_go",))
+    assert shown[0] == (
+        "task = lift",
+        ("operator.go_left", "operator.take_frame", "operator.let_go"),
+    )
     assert ("task = place_bolts", ("operator.place_bolts",)) in shown
     lift = instructions(run.events)[0]
     assert lift.where["operator.at"] == "left"  # where the plan has the person lift
