@@ -3,11 +3,12 @@
 The forbidden states are the least fixed point of the states that violate a specification,
 closed under every uncontrollable transition that leads into them: automatic ones (the
 operations' too) and effects, spontaneous ones included, since the world does not stop.
-Every controlled transition gets the extra guard "the state after it is not forbidden",
-simplified under what is known when it is considered (its own guard holds, the current state
-is not forbidden) and written as a sum of products over the model's own names, the way a
-control engineer would write it. `guarded(model)` is the model with those guards: what the
-planners, the checker and the runner use.
+Every controlled transition gets the extra guard "the state after it is not forbidden":
+`guarded(model)` is the model with the forbidden set, which the planners, the checkers and
+the runner check on each controlled step's successor. Only `seqplan guards` asks for the
+guards as people read them (`Supervisor.guards`): simplified under what is known when the
+transition is considered (its own guard holds, the current state is not forbidden) and
+written as a sum of products over the model's own names, the way a control engineer would.
 """
 
 from __future__ import annotations
@@ -47,12 +48,19 @@ class ExtractedGuard:
 class Supervisor:
     """The forbidden set, computed at once; the readable guards, only when asked for."""
 
-    def __init__(self, model: Model, enc: Encoding, cones: Sequence[_Cone], seconds: float) -> None:
+    def __init__(
+        self,
+        model: Model,
+        enc: Encoding,
+        cones: Sequence[_Cone],
+        forbidden: Expr,
+        seconds: float,
+    ) -> None:
         self.model = model
         self._enc = enc
         self._cones = tuple(cones)
-        self._rank = {name: i for i, name in enumerate(_literal_order(model))}
-        self.forbidden = _forbidden_expr(enc, self._cones, self._rank)
+        self._rank = _rank(model)
+        self.forbidden = forbidden
         """The states no controlled step may enter: what the runtime and planners check."""
         self._seconds = seconds
         self._readable_seconds = 0.0
@@ -137,7 +145,13 @@ def extract_guards(model: Model) -> Supervisor:
             writers.setdefault(name, []).append(t)
     cones = [_Cone(enc, spec, writers) for spec in model.all_specs]
     _check_initial(model, enc, cones)
-    return Supervisor(model, enc, cones, time.monotonic() - started)
+    forbidden = _forbidden_expr(enc, cones, _rank(model))
+    return Supervisor(model, enc, cones, forbidden, time.monotonic() - started)
+
+
+def _rank(model: Model) -> dict[str, int]:
+    """The place of each variable in a readable product (`_literal_order`)."""
+    return {name: i for i, name in enumerate(_literal_order(model))}
 
 
 def _controlled(t: Transition) -> bool:

@@ -14,6 +14,7 @@ from pathlib import Path
 import pytest
 from hypothesis import HealthCheck, given, settings
 from planning_models import planning_cases
+from test_planner_oracle import assert_agrees_with_breadth_first_search
 
 from seqplan import Model, ModelBuilder, ModelErrors, dump_model, load_model
 from seqplan.backends.guards import extract_guards, guarded
@@ -151,6 +152,23 @@ def assert_maximally_permissive(model: Model) -> None:
             # the readable guard `seqplan guards` shows says the same, under its care set
             if unguarded:
                 assert holds(extra[t.name], state) == bool(allowed), (t.name, state)
+
+
+@settings(
+    max_examples=120, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
+)
+@given(planning_cases())
+def test_guarded_planning_agrees_with_breadth_first_search_on_the_guarded_system(
+    case: tuple[Model, PlanningProblem],
+) -> None:
+    """The SAT planner states the forbidden set per state (less the specifications) where
+    `System` checks each controlled successor: the same plans, from forbidden starts too."""
+    model, problem = case
+    try:
+        safe = guarded(model)
+    except ModelErrors:
+        return
+    assert_agrees_with_breadth_first_search(safe, problem)
 
 
 def grouped_cell(seed: int) -> Model:
@@ -327,3 +345,20 @@ def test_from_a_forbidden_state_a_plan_leads_out_one_step_at_a_time() -> None:
     for mode in (Mode.FAST, Mode.OPTIMAL):
         result = SatPlanner(safe).plan(PlanningProblem(start, goal, mode=mode))
         assert result.plan is not None and result.plan.transitions == ("conveyor.stop",)
+
+
+def test_a_guarded_plan_stops_the_belt_before_heading_for_it() -> None:
+    """Heading for the running belt is forbidden beyond the specification (the robot would
+    then reach it): the stop must come first, in both modes (the SAT encoding states the
+    forbidden set's part beyond the specifications; `System` replays each step)."""
+    safe = guarded(worked_example())
+    start = {**safe.initial_state(), "conveyor.motor": True}
+    forbidden = compile_expr(safe.forbidden or TRUE)
+    assert not forbidden(start)
+    goal = resolve_predicate(safe, "robot.act == conveyor && !conveyor.motor")
+    planner = SatPlanner(safe)
+    for mode in (Mode.FAST, Mode.OPTIMAL):
+        result = planner.plan(PlanningProblem(start, goal, mode=mode))
+        assert result.plan is not None, mode
+        assert result.plan.transitions[0] == "conveyor.stop", mode
+        assert not any(forbidden(state) for state in result.plan.states())

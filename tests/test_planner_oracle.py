@@ -27,7 +27,11 @@ CASES = settings(
 @CASES
 @given(planning_cases())
 def test_sat_planner_agrees_with_breadth_first_search(case: tuple[Model, PlanningProblem]) -> None:
-    model, problem = case
+    assert_agrees_with_breadth_first_search(*case)
+
+
+def assert_agrees_with_breadth_first_search(model: Model, problem: PlanningProblem) -> None:
+    """Both modes against the oracle on `System(model)` (a guarded model's too)."""
     planner = SatPlanner(model)
     system = planner.system
     bounded = replace(problem, max_steps=MAX_STEPS, budget=30.0)
