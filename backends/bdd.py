@@ -48,7 +48,7 @@ class Encoding:
         return bdd_and(self.bdd, (self._valid_of[name] for name in names))
 
     def holds(self, u: Function, state: Mapping[str, Value]) -> bool:
-        """Whether the state (every variable given) lies in `u`."""
+        """Whether the state (every variable `u` depends on given) lies in `u`."""
         assignment = {}
         for name, value in state.items():
             if isinstance(self.domains[name], BoolDomain):

@@ -219,7 +219,8 @@ def _fixed_point(
 
 def _check_initial(model: Model, enc: Encoding, cones: Sequence[_Cone]) -> None:
     state = model.initial_state()
-    if not any(enc.holds(c.bad, state) for c in cones):
+    # each cone on its own variables: a whole state substituted into each would be quadratic
+    if not any(enc.holds(c.bad, {n: state[n] for n in c.variables}) for c in cones):
         return
     if enc.valid & ~bdd_or(enc.bdd, (c.bad for c in cones)) == enc.bdd.false:
         listed = ", ".join(s.name for s in model.all_specs)
