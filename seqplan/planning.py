@@ -170,9 +170,10 @@ def _step_failure(system: System, problem: PlanningProblem, state: State, step: 
 def dependencies(system: System, transitions: Sequence[str]) -> tuple[frozenset[int], ...]:
     """The partial order of SEMANTICS §9: step j waits for an earlier step i when i writes
     what j reads or writes, or reads what j writes; reads include the variables of every
-    specification the step's writes touch, and those of every automatic transition that
-    reads what the step writes (taking two such steps in the other order could enable an
-    automatic transition the plan never meets: it fires at once)."""
+    specification the step's writes touch, those of every automatic transition that reads
+    what the step writes (taking two such steps in the other order could enable an
+    automatic transition the plan never meets: it fires at once), and on a guarded model
+    those of the forbidden set's parts the step writes into (`System.reads`)."""
     spec_vars = system.spec_variables
     automatic_reads = [reads_of(a.transition) for a in system.automatic]
     reads: list[frozenset[str]] = []
