@@ -52,6 +52,16 @@ def _chain(expr: Expr, op: str) -> list[Expr]:
     return [expr]
 
 
+def _any(parts: list[Expr]) -> Expr:
+    """The disjunction as a balanced tree: thousands of parts must not nest thousands deep."""
+    if not parts:
+        return Const(False)
+    if len(parts) == 1:
+        return parts[0]
+    half = len(parts) // 2
+    return Binary("||", _any(parts[:half]), _any(parts[half:]))
+
+
 def compile_expr(expr: Expr) -> Evaluator:
     """A function computing `seqplan.semantics.evaluate(expr, state)`.
 
@@ -165,11 +175,7 @@ class System:
         if self.model.forbidden is None:
             return None
         violated = {Not(s.predicate) for s in self.specs}
-        parts = [p for p in _chain(self.model.forbidden, "||") if p not in violated]
-        result: Expr = Const(False)
-        for part in parts:
-            result = part if result == Const(False) else Binary("||", result, part)
-        return result
+        return _any([p for p in _chain(self.model.forbidden, "||") if p not in violated])
 
     @cached_property
     def _forbidden_parts(self) -> tuple[frozenset[str], ...]:
