@@ -28,6 +28,10 @@ class Encoding:
 
     def __init__(self, model: Model) -> None:
         self.bdd = cudd.BDD()
+        # the declaration order follows the resources, and each specification's sets stay
+        # over a few of them; CUDD's dynamic reordering only costs time there (0.35 s
+        # against 0.57 s for the bolt cell 6×10's forbidden set)
+        self.bdd.configure(reordering=False)
         self.domains: dict[str, Domain] = {n: v.domain for n, v in model.variables.items()}
         self.bits: dict[str, list[str]] = {}
         self.spare: dict[str, list[str]] = {}
@@ -44,7 +48,7 @@ class Encoding:
         return bdd_and(self.bdd, (self._valid_of[name] for name in names))
 
     def holds(self, u: Function, state: Mapping[str, Value]) -> bool:
-        """Whether the state (every variable given) lies in `u`."""
+        """Whether the state (every variable `u` depends on given) lies in `u`."""
         assignment = {}
         for name, value in state.items():
             if isinstance(self.domains[name], BoolDomain):
