@@ -7,8 +7,9 @@
 Per point of the fixed grid: model size; encode time (`SatPlanner(model)`); fast mode (the
 first call, which builds any encoding the constructor left for later, then the median of the
 following runs) with plan length and rounds; the LM-cut lower bound; optimal mode with its
-length; the fast/optimal length ratio; and a replan: from the state after the first third of the fast plan's steps,
-planning again with the same planner object (incremental solving), median of the runs.
+length; the fast/optimal length ratio; and a replan: from the state after the first third of
+the fast plan's steps, planning again with the same planner object (incremental solving),
+median of the runs.
 Every plan is replayed with `seqplan.planning.replay` before it counts.
 
 Prints a Markdown table (for docs/performance.md) and writes benchmarks/results/plan_bench.json.
