@@ -30,7 +30,12 @@ NUSMV_STAMP := $(VENV)/.nusmv-$(NUSMV_HASH)
 
 .PHONY: setup test lint typecheck demo clean nusmv fuzz
 
+# Byte-code for the project's own modules, beside the editable install's links (pip compiles
+# the dependencies' at install time): where PYTHONDONTWRITEBYTECODE is set, as on these
+# machines, every command would otherwise compile them anew, 0.1-0.15 s of each start-up.
+# Incremental: only changed files are compiled again.
 setup: $(NUSMV_STAMP) $(STAMP)
+	$(BIN)/python -m compileall -q -j 0 build/__editable__.*/seqplan
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)

@@ -13,8 +13,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from functools import cached_property
 from typing import Any
 
-from dd import cudd
-
+from seqplan.backends.cudd import cudd
 from seqplan.domains import BoolDomain, Domain, Value
 from seqplan.expr import ARITH_OPS, Binary, Const, Expr, Not, Var
 from seqplan.model import Model, Transition

@@ -169,9 +169,9 @@ def _load(path: str, *, guards: bool = True) -> Model:
     model = load_model(Path(path))
     if not guards:
         return model
-    from seqplan.backends.guards import guarded
+    from seqplan.backends import with_guards
 
-    return guarded(model)
+    return with_guards(model)
 
 
 class _Value(click.Option):

@@ -25,7 +25,7 @@ from typing import IO, Any, TextIO
 import structlog
 
 from seqplan.adhoc import with_goal_intention
-from seqplan.backends.guards import guarded
+from seqplan.backends import with_guards
 from seqplan.backends.sat import SatPlanner
 from seqplan.backends.sat.operations import SatOperationPlanner
 from seqplan.domains import format_value
@@ -163,7 +163,7 @@ def prepare(model: Model, options: RunOptions) -> Prepared:
             f"nothing to run: no intention of the model has `start: true`; {hint}",
             Location(model.source or f"model {model.name}"),
         )
-    return Prepared(guarded(model), names, script, commands, layout, plant_faults)
+    return Prepared(with_guards(model), names, script, commands, layout, plant_faults)
 
 
 def layout_path(model: Model, options: RunOptions) -> str:

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import TextIO
 
 from seqplan.adhoc import with_goal_intention
-from seqplan.backends.guards import guarded
+from seqplan.backends import with_guards
 from seqplan.errors import ModelErrors
 from seqplan.model import Model
 from seqplan.python_models import load_any_model
@@ -85,7 +85,7 @@ class ModelWatcher:
             model = load_any_model(self.path)
             if self.goal is not None:
                 model, _ = with_goal_intention(model, self.goal)
-            return guarded(model)
+            return with_guards(model)
         except ModelErrors as errors:
             return errors
 
