@@ -69,12 +69,14 @@ def any_of(var: str, values: list[str]) -> str:
 def header() -> list[str]:
     n1, n2 = FRAME_BOLTS, SUMP_BOLTS
     return f"""\
-# Two final-assembly stations in a line, sharing one AGV and one operator: the assembly cell of
-# examples/assembly_cell.yaml grown to a plant (COUNTS). A truck engine arrives on the AGV
-# and stops at station 1 (st1), where a robot and the operator lift the ladder frame onto it
-# and {n1} bolts hold it; the AGV takes it on to station 2 (st2), where the robot there and the
-# operator lift the oil sump onto it, {n2} bolts hold that, and the operator mounts the oil
-# filters; then the AGV takes the engine out. Each station has its own robot with a tool
+# Two final-assembly stations in a line, sharing one AGV and one operator: the assembly cell
+# of examples/assembly_cell.yaml grown to a plant.
+# Size: COUNTS.
+#
+# A truck engine arrives on the AGV and stops at station 1 (st1), where a robot and the
+# operator lift the ladder frame onto it and {n1} bolts hold it; the AGV takes it on to
+# station 2 (st2), where the robot there and the operator lift the oil sump onto it, {n2}
+# bolts hold that, and the operator mounts the oil filters; then the AGV takes the engine out. Each station has its own robot with a tool
 # changer, gripper, nutrunner (two stands) and camera, and a dock clamp that holds the AGV
 # while people and robots work on the engine. The kit rack stands between the two stations
 # and both robots reach into it: never both at once. Each station's `left` side is the one by

@@ -1,9 +1,11 @@
-# Two final-assembly stations in a line, sharing one AGV and one operator: the assembly cell of
-# examples/assembly_cell.yaml grown to a plant (17 resources, 244 transitions, 310 specifications, 54 operations). A truck engine arrives on the AGV
-# and stops at station 1 (st1), where a robot and the operator lift the ladder frame onto it
-# and 16 bolts hold it; the AGV takes it on to station 2 (st2), where the robot there and the
-# operator lift the oil sump onto it, 24 bolts hold that, and the operator mounts the oil
-# filters; then the AGV takes the engine out. Each station has its own robot with a tool
+# Two final-assembly stations in a line, sharing one AGV and one operator: the assembly cell
+# of examples/assembly_cell.yaml grown to a plant.
+# Size: 17 resources, 244 transitions, 310 specifications, 54 operations.
+#
+# A truck engine arrives on the AGV and stops at station 1 (st1), where a robot and the
+# operator lift the ladder frame onto it and 16 bolts hold it; the AGV takes it on to
+# station 2 (st2), where the robot there and the operator lift the oil sump onto it, 24
+# bolts hold that, and the operator mounts the oil filters; then the AGV takes the engine out. Each station has its own robot with a tool
 # changer, gripper, nutrunner (two stands) and camera, and a dock clamp that holds the AGV
 # while people and robots work on the engine. The kit rack stands between the two stations
 # and both robots reach into it: never both at once. Each station's `left` side is the one by

@@ -23,7 +23,12 @@ from seqplan.backends.guards import extract_guards
 
 ROOT = Path(__file__).parent.parent
 CORPUS = [
-    *sorted(p for p in (ROOT / "examples").glob("*.yaml") if not p.name.endswith(".plant2d.yaml")),
+    *sorted(
+        p
+        for p in (ROOT / "examples").glob("*.yaml")
+        # two_stations.yaml is generated and repetitive: it would add load time, not cases
+        if not p.name.endswith(".plant2d.yaml") and p.name != "two_stations.yaml"
+    ),
     ROOT / "tests" / "models" / "kitchen_sink.yaml",
     *(ROOT / "docs" / "examples" / n for n in ("conveyor_verify.yaml", "liveness.yaml")),
 ]
