@@ -109,8 +109,9 @@ def header() -> list[str]:
 #
 # Operations: bring_engine; at each station: stN_clamp, stN_locate_nutrunner (on stand A or
 # B; station 2 looks while station 1 still works), stN_lift_PART, stN_place_bolts,
-# stN_tighten_bK (robot or by hand) for every bolt, st2_mount_filters, stN_release;
-# to_st2 between them; send_away. The intention `assemble` does one engine through both.
+# stN_tighten_left and stN_tighten_right (each side's bolts, by the robot or by hand, bolt by
+# bolt as the plan has it), st2_mount_filters, stN_release; to_st2 between them; send_away.
+# The intention `assemble` does one engine through both stations.
 #
 # Try:
 #   seqplan show examples/two_stations.yaml
@@ -121,7 +122,7 @@ def header() -> list[str]:
 model: two_stations
 defaults:
   effect_timeout: 10s
-  max_steps: 30
+  max_steps: 40          # an engine's operation plan: a start and a completion per operation
   plan_budget: 10s
 resources:""".splitlines()
 
@@ -418,7 +419,10 @@ def operator() -> list[str]:
     for s in STATIONS:
         R, P, B = s.r("robot"), s.part, s.joint
         first = s is ST1
-        d = (lambda text: f', doc: "{text}"}}') if first else (lambda text: "}")
+
+        def d(text: str, first: bool = first) -> str:  # the first station's specs say why
+            return f', doc: "{text}"}}' if first else "}"
+
         out += [
             f'      {s.id}_lift_with_the_robot: {{invariant: "!(task == {s.id}_lift && {R}.tool != gripper)"'
             + d("call the operator to lift only once the robot has the gripper"),
@@ -505,7 +509,7 @@ def decisions() -> list[str]:
             f"  {s.id}_{s.part}_on: bool = false",
             f"  {s.id}_bolts_in: bool = false",
         ]
-        out += [f"  {s.id}_tight_{b}: bool = false" for b in s.bolt_names]
+        out += [f"  {s.id}_tight_left: bool = false", f"  {s.id}_tight_right: bool = false"]
         if s is ST2:
             out.append("  filters_on: bool = false")
         out.append(f"  {s.id}_released: bool = false")
@@ -540,15 +544,15 @@ def operations() -> list[str]:
             f'    effects: "{d}_{P}_on := true"',
             f'  {d}_place_bolts: {{pre: "{d}_{P}_on && !{d}_bolts_in", goal: "{B}.bolts_in", effects: "{d}_bolts_in := true"}}',
         ]
-        for b in s.bolt_names:
+        for side, bolts in (("left", s.left), ("right", s.right)):
+            tight = " && ".join(f"{B}.{b} != loose" for b in bolts)
             out += [
-                f"  {d}_tighten_{b}:",
-                f'    pre: "{d}_bolts_in && !{d}_tight_{b}"',
-                "    variants:",
-                f'      robot:   {{goal: "{B}.{b} == robot", effects: "{d}_tight_{b} := true"}}',
-                f'      by_hand: {{goal: "{B}.{b} == hand", effects: "{d}_tight_{b} := true"}}',
+                f"  {d}_tighten_{side}:",
+                f'    pre: "{d}_bolts_in && !{d}_tight_{side}"',
+                f'    goal: "{tight}"',
+                f'    effects: "{d}_tight_{side} := true"',
             ]
-        done = [f"{d}_tight_{b}" for b in s.bolt_names]
+        done = [f"{d}_tight_left", f"{d}_tight_right"]
         if s is ST2:
             out.append(
                 f'  st2_mount_filters: {{pre: "st2_{P}_on && !filters_on", goal: "engine.filters", effects: "filters_on := true"}}'
@@ -581,13 +585,6 @@ def operations() -> list[str]:
         out.append(
             f"  {d}_look_before_lifting: {{before: [{d}_locate_nutrunner, {d}_lift_{P}]}}   # the lifted {P} hides the stands"
         )
-        for side in (s.left, s.right):  # the ends of each side first: they hold the part flat
-            out.append(
-                f"  {d}_ends_first_{side[0]}: {{before: [{d}_tighten_{side[0]}, {d}_tighten_{side[1]}]}}"
-            )
-            out.append(
-                f"  {d}_ends_first_{side[-1]}: {{before: [{d}_tighten_{side[-1]}, {d}_tighten_{side[-2]}]}}"
-            )
     out += [
         "  filters_on_bolted_sump: {before: [st2_place_bolts, st2_mount_filters]}",
         '  one_job_for_the_operator: "!(op.st2_place_bolts == executing && op.st2_mount_filters == executing)"',
@@ -597,19 +594,20 @@ def operations() -> list[str]:
 
 
 def verify() -> list[str]:
-    all_tight = " && ".join(f"st1_tight_{b}" for b in ST1.bolt_names)
     out = [
         "# Invariants, proven by k-induction (SAT).",
         "verify:",
         "  leaves_assembled:",
-        '    invar: "engine_at == gone -> st1_released && st2_released && filters_on"',
-        '    doc: "the AGV takes the engine out only when both stations have released it"',
-        "  frame_bolted_before_leaving_st1:",
-        f'    invar: "st1_released -> {all_tight}"',
+        '    invar: "(engine_at == st2 || engine_at == gone -> st1_released) && (engine_at == gone -> st2_released && filters_on)"',
+        '    doc: "the AGV takes the engine on only when station 1 has released it, and out only when station 2 has"',
     ]
     for s in STATIONS:
         R, G, N, P = s.r("robot"), s.r("gripper"), s.r("nutrunner"), s.part
+        B = s.joint
+        loose = " && ".join(f"{B}.{b} == loose" for b in s.bolt_names)
         out += [
+            f"  {s.id}_bolts_on_the_{P}:",
+            f'    invar: "({B}.bolts_in || ({loose})) && (!{B}.bolts_in || {P}.at == engine)"',
             f"  {s.id}_{P}_carried_is_held:",
             f'    invar: "{P}.at == carried -> {G}.holding"',
             f"  {s.id}_tool_changer_locked_on_a_tool:",

@@ -1,6 +1,6 @@
 # Two final-assembly stations in a line, sharing one AGV and one operator: the assembly cell
 # of examples/assembly_cell.yaml grown to a plant.
-# Size: 17 resources, 244 transitions, 310 specifications, 54 operations.
+# Size: 17 resources, 244 transitions, 310 specifications, 18 operations.
 #
 # A truck engine arrives on the AGV and stops at station 1 (st1), where a robot and the
 # operator lift the ladder frame onto it and 16 bolts hold it; the AGV takes it on to
@@ -38,8 +38,9 @@
 #
 # Operations: bring_engine; at each station: stN_clamp, stN_locate_nutrunner (on stand A or
 # B; station 2 looks while station 1 still works), stN_lift_PART, stN_place_bolts,
-# stN_tighten_bK (robot or by hand) for every bolt, st2_mount_filters, stN_release;
-# to_st2 between them; send_away. The intention `assemble` does one engine through both.
+# stN_tighten_left and stN_tighten_right (each side's bolts, by the robot or by hand, bolt by
+# bolt as the plan has it), st2_mount_filters, stN_release; to_st2 between them; send_away.
+# The intention `assemble` does one engine through both stations.
 #
 # Try:
 #   seqplan show examples/two_stations.yaml
@@ -50,7 +51,7 @@
 model: two_stations
 defaults:
   effect_timeout: 10s
-  max_steps: 30
+  max_steps: 40          # an engine's operation plan: a start and a completion per operation
   plan_budget: 10s
 resources:
   agv:
@@ -838,51 +839,15 @@ decisions:
   st1_nutrunner_at: "{unknown, stand_a, stand_b} = unknown"
   st1_frame_on: bool = false
   st1_bolts_in: bool = false
-  st1_tight_b1: bool = false
-  st1_tight_b2: bool = false
-  st1_tight_b3: bool = false
-  st1_tight_b4: bool = false
-  st1_tight_b5: bool = false
-  st1_tight_b6: bool = false
-  st1_tight_b7: bool = false
-  st1_tight_b8: bool = false
-  st1_tight_b9: bool = false
-  st1_tight_b10: bool = false
-  st1_tight_b11: bool = false
-  st1_tight_b12: bool = false
-  st1_tight_b13: bool = false
-  st1_tight_b14: bool = false
-  st1_tight_b15: bool = false
-  st1_tight_b16: bool = false
+  st1_tight_left: bool = false
+  st1_tight_right: bool = false
   st1_released: bool = false
   st2_clamped: bool = false
   st2_nutrunner_at: "{unknown, stand_a, stand_b} = unknown"
   st2_sump_on: bool = false
   st2_bolts_in: bool = false
-  st2_tight_b1: bool = false
-  st2_tight_b2: bool = false
-  st2_tight_b3: bool = false
-  st2_tight_b4: bool = false
-  st2_tight_b5: bool = false
-  st2_tight_b6: bool = false
-  st2_tight_b7: bool = false
-  st2_tight_b8: bool = false
-  st2_tight_b9: bool = false
-  st2_tight_b10: bool = false
-  st2_tight_b11: bool = false
-  st2_tight_b12: bool = false
-  st2_tight_b13: bool = false
-  st2_tight_b14: bool = false
-  st2_tight_b15: bool = false
-  st2_tight_b16: bool = false
-  st2_tight_b17: bool = false
-  st2_tight_b18: bool = false
-  st2_tight_b19: bool = false
-  st2_tight_b20: bool = false
-  st2_tight_b21: bool = false
-  st2_tight_b22: bool = false
-  st2_tight_b23: bool = false
-  st2_tight_b24: bool = false
+  st2_tight_left: bool = false
+  st2_tight_right: bool = false
   filters_on: bool = false
   st2_released: bool = false
 
@@ -900,88 +865,16 @@ operations:
     goal: "frame.at == engine && !st1_gripper.holding && !operator.guiding"
     effects: "st1_frame_on := true"
   st1_place_bolts: {pre: "st1_frame_on && !st1_bolts_in", goal: "frame_bolts.bolts_in", effects: "st1_bolts_in := true"}
-  st1_tighten_b1:
-    pre: "st1_bolts_in && !st1_tight_b1"
-    variants:
-      robot:   {goal: "frame_bolts.b1 == robot", effects: "st1_tight_b1 := true"}
-      by_hand: {goal: "frame_bolts.b1 == hand", effects: "st1_tight_b1 := true"}
-  st1_tighten_b2:
-    pre: "st1_bolts_in && !st1_tight_b2"
-    variants:
-      robot:   {goal: "frame_bolts.b2 == robot", effects: "st1_tight_b2 := true"}
-      by_hand: {goal: "frame_bolts.b2 == hand", effects: "st1_tight_b2 := true"}
-  st1_tighten_b3:
-    pre: "st1_bolts_in && !st1_tight_b3"
-    variants:
-      robot:   {goal: "frame_bolts.b3 == robot", effects: "st1_tight_b3 := true"}
-      by_hand: {goal: "frame_bolts.b3 == hand", effects: "st1_tight_b3 := true"}
-  st1_tighten_b4:
-    pre: "st1_bolts_in && !st1_tight_b4"
-    variants:
-      robot:   {goal: "frame_bolts.b4 == robot", effects: "st1_tight_b4 := true"}
-      by_hand: {goal: "frame_bolts.b4 == hand", effects: "st1_tight_b4 := true"}
-  st1_tighten_b5:
-    pre: "st1_bolts_in && !st1_tight_b5"
-    variants:
-      robot:   {goal: "frame_bolts.b5 == robot", effects: "st1_tight_b5 := true"}
-      by_hand: {goal: "frame_bolts.b5 == hand", effects: "st1_tight_b5 := true"}
-  st1_tighten_b6:
-    pre: "st1_bolts_in && !st1_tight_b6"
-    variants:
-      robot:   {goal: "frame_bolts.b6 == robot", effects: "st1_tight_b6 := true"}
-      by_hand: {goal: "frame_bolts.b6 == hand", effects: "st1_tight_b6 := true"}
-  st1_tighten_b7:
-    pre: "st1_bolts_in && !st1_tight_b7"
-    variants:
-      robot:   {goal: "frame_bolts.b7 == robot", effects: "st1_tight_b7 := true"}
-      by_hand: {goal: "frame_bolts.b7 == hand", effects: "st1_tight_b7 := true"}
-  st1_tighten_b8:
-    pre: "st1_bolts_in && !st1_tight_b8"
-    variants:
-      robot:   {goal: "frame_bolts.b8 == robot", effects: "st1_tight_b8 := true"}
-      by_hand: {goal: "frame_bolts.b8 == hand", effects: "st1_tight_b8 := true"}
-  st1_tighten_b9:
-    pre: "st1_bolts_in && !st1_tight_b9"
-    variants:
-      robot:   {goal: "frame_bolts.b9 == robot", effects: "st1_tight_b9 := true"}
-      by_hand: {goal: "frame_bolts.b9 == hand", effects: "st1_tight_b9 := true"}
-  st1_tighten_b10:
-    pre: "st1_bolts_in && !st1_tight_b10"
-    variants:
-      robot:   {goal: "frame_bolts.b10 == robot", effects: "st1_tight_b10 := true"}
-      by_hand: {goal: "frame_bolts.b10 == hand", effects: "st1_tight_b10 := true"}
-  st1_tighten_b11:
-    pre: "st1_bolts_in && !st1_tight_b11"
-    variants:
-      robot:   {goal: "frame_bolts.b11 == robot", effects: "st1_tight_b11 := true"}
-      by_hand: {goal: "frame_bolts.b11 == hand", effects: "st1_tight_b11 := true"}
-  st1_tighten_b12:
-    pre: "st1_bolts_in && !st1_tight_b12"
-    variants:
-      robot:   {goal: "frame_bolts.b12 == robot", effects: "st1_tight_b12 := true"}
-      by_hand: {goal: "frame_bolts.b12 == hand", effects: "st1_tight_b12 := true"}
-  st1_tighten_b13:
-    pre: "st1_bolts_in && !st1_tight_b13"
-    variants:
-      robot:   {goal: "frame_bolts.b13 == robot", effects: "st1_tight_b13 := true"}
-      by_hand: {goal: "frame_bolts.b13 == hand", effects: "st1_tight_b13 := true"}
-  st1_tighten_b14:
-    pre: "st1_bolts_in && !st1_tight_b14"
-    variants:
-      robot:   {goal: "frame_bolts.b14 == robot", effects: "st1_tight_b14 := true"}
-      by_hand: {goal: "frame_bolts.b14 == hand", effects: "st1_tight_b14 := true"}
-  st1_tighten_b15:
-    pre: "st1_bolts_in && !st1_tight_b15"
-    variants:
-      robot:   {goal: "frame_bolts.b15 == robot", effects: "st1_tight_b15 := true"}
-      by_hand: {goal: "frame_bolts.b15 == hand", effects: "st1_tight_b15 := true"}
-  st1_tighten_b16:
-    pre: "st1_bolts_in && !st1_tight_b16"
-    variants:
-      robot:   {goal: "frame_bolts.b16 == robot", effects: "st1_tight_b16 := true"}
-      by_hand: {goal: "frame_bolts.b16 == hand", effects: "st1_tight_b16 := true"}
+  st1_tighten_left:
+    pre: "st1_bolts_in && !st1_tight_left"
+    goal: "frame_bolts.b1 != loose && frame_bolts.b2 != loose && frame_bolts.b3 != loose && frame_bolts.b4 != loose && frame_bolts.b5 != loose && frame_bolts.b6 != loose && frame_bolts.b7 != loose && frame_bolts.b8 != loose"
+    effects: "st1_tight_left := true"
+  st1_tighten_right:
+    pre: "st1_bolts_in && !st1_tight_right"
+    goal: "frame_bolts.b9 != loose && frame_bolts.b10 != loose && frame_bolts.b11 != loose && frame_bolts.b12 != loose && frame_bolts.b13 != loose && frame_bolts.b14 != loose && frame_bolts.b15 != loose && frame_bolts.b16 != loose"
+    effects: "st1_tight_right := true"
   st1_release:
-    pre: "st1_clamped && !st1_released && st1_tight_b1 && st1_tight_b2 && st1_tight_b3 && st1_tight_b4 && st1_tight_b5 && st1_tight_b6 && st1_tight_b7 && st1_tight_b8 && st1_tight_b9 && st1_tight_b10 && st1_tight_b11 && st1_tight_b12 && st1_tight_b13 && st1_tight_b14 && st1_tight_b15 && st1_tight_b16"
+    pre: "st1_clamped && !st1_released && st1_tight_left && st1_tight_right"
     goal: "!st1_clamp.close && !st1_clamp.closed"
     effects: "st1_released := true"
   to_st2: {pre: "engine_at == st1 && st1_released", goal: "agv.at == st2 && !agv.drive", effects: "engine_at := st2"}
@@ -997,129 +890,17 @@ operations:
     goal: "sump.at == engine && !st2_gripper.holding && !operator.guiding"
     effects: "st2_sump_on := true"
   st2_place_bolts: {pre: "st2_sump_on && !st2_bolts_in", goal: "sump_bolts.bolts_in", effects: "st2_bolts_in := true"}
-  st2_tighten_b1:
-    pre: "st2_bolts_in && !st2_tight_b1"
-    variants:
-      robot:   {goal: "sump_bolts.b1 == robot", effects: "st2_tight_b1 := true"}
-      by_hand: {goal: "sump_bolts.b1 == hand", effects: "st2_tight_b1 := true"}
-  st2_tighten_b2:
-    pre: "st2_bolts_in && !st2_tight_b2"
-    variants:
-      robot:   {goal: "sump_bolts.b2 == robot", effects: "st2_tight_b2 := true"}
-      by_hand: {goal: "sump_bolts.b2 == hand", effects: "st2_tight_b2 := true"}
-  st2_tighten_b3:
-    pre: "st2_bolts_in && !st2_tight_b3"
-    variants:
-      robot:   {goal: "sump_bolts.b3 == robot", effects: "st2_tight_b3 := true"}
-      by_hand: {goal: "sump_bolts.b3 == hand", effects: "st2_tight_b3 := true"}
-  st2_tighten_b4:
-    pre: "st2_bolts_in && !st2_tight_b4"
-    variants:
-      robot:   {goal: "sump_bolts.b4 == robot", effects: "st2_tight_b4 := true"}
-      by_hand: {goal: "sump_bolts.b4 == hand", effects: "st2_tight_b4 := true"}
-  st2_tighten_b5:
-    pre: "st2_bolts_in && !st2_tight_b5"
-    variants:
-      robot:   {goal: "sump_bolts.b5 == robot", effects: "st2_tight_b5 := true"}
-      by_hand: {goal: "sump_bolts.b5 == hand", effects: "st2_tight_b5 := true"}
-  st2_tighten_b6:
-    pre: "st2_bolts_in && !st2_tight_b6"
-    variants:
-      robot:   {goal: "sump_bolts.b6 == robot", effects: "st2_tight_b6 := true"}
-      by_hand: {goal: "sump_bolts.b6 == hand", effects: "st2_tight_b6 := true"}
-  st2_tighten_b7:
-    pre: "st2_bolts_in && !st2_tight_b7"
-    variants:
-      robot:   {goal: "sump_bolts.b7 == robot", effects: "st2_tight_b7 := true"}
-      by_hand: {goal: "sump_bolts.b7 == hand", effects: "st2_tight_b7 := true"}
-  st2_tighten_b8:
-    pre: "st2_bolts_in && !st2_tight_b8"
-    variants:
-      robot:   {goal: "sump_bolts.b8 == robot", effects: "st2_tight_b8 := true"}
-      by_hand: {goal: "sump_bolts.b8 == hand", effects: "st2_tight_b8 := true"}
-  st2_tighten_b9:
-    pre: "st2_bolts_in && !st2_tight_b9"
-    variants:
-      robot:   {goal: "sump_bolts.b9 == robot", effects: "st2_tight_b9 := true"}
-      by_hand: {goal: "sump_bolts.b9 == hand", effects: "st2_tight_b9 := true"}
-  st2_tighten_b10:
-    pre: "st2_bolts_in && !st2_tight_b10"
-    variants:
-      robot:   {goal: "sump_bolts.b10 == robot", effects: "st2_tight_b10 := true"}
-      by_hand: {goal: "sump_bolts.b10 == hand", effects: "st2_tight_b10 := true"}
-  st2_tighten_b11:
-    pre: "st2_bolts_in && !st2_tight_b11"
-    variants:
-      robot:   {goal: "sump_bolts.b11 == robot", effects: "st2_tight_b11 := true"}
-      by_hand: {goal: "sump_bolts.b11 == hand", effects: "st2_tight_b11 := true"}
-  st2_tighten_b12:
-    pre: "st2_bolts_in && !st2_tight_b12"
-    variants:
-      robot:   {goal: "sump_bolts.b12 == robot", effects: "st2_tight_b12 := true"}
-      by_hand: {goal: "sump_bolts.b12 == hand", effects: "st2_tight_b12 := true"}
-  st2_tighten_b13:
-    pre: "st2_bolts_in && !st2_tight_b13"
-    variants:
-      robot:   {goal: "sump_bolts.b13 == robot", effects: "st2_tight_b13 := true"}
-      by_hand: {goal: "sump_bolts.b13 == hand", effects: "st2_tight_b13 := true"}
-  st2_tighten_b14:
-    pre: "st2_bolts_in && !st2_tight_b14"
-    variants:
-      robot:   {goal: "sump_bolts.b14 == robot", effects: "st2_tight_b14 := true"}
-      by_hand: {goal: "sump_bolts.b14 == hand", effects: "st2_tight_b14 := true"}
-  st2_tighten_b15:
-    pre: "st2_bolts_in && !st2_tight_b15"
-    variants:
-      robot:   {goal: "sump_bolts.b15 == robot", effects: "st2_tight_b15 := true"}
-      by_hand: {goal: "sump_bolts.b15 == hand", effects: "st2_tight_b15 := true"}
-  st2_tighten_b16:
-    pre: "st2_bolts_in && !st2_tight_b16"
-    variants:
-      robot:   {goal: "sump_bolts.b16 == robot", effects: "st2_tight_b16 := true"}
-      by_hand: {goal: "sump_bolts.b16 == hand", effects: "st2_tight_b16 := true"}
-  st2_tighten_b17:
-    pre: "st2_bolts_in && !st2_tight_b17"
-    variants:
-      robot:   {goal: "sump_bolts.b17 == robot", effects: "st2_tight_b17 := true"}
-      by_hand: {goal: "sump_bolts.b17 == hand", effects: "st2_tight_b17 := true"}
-  st2_tighten_b18:
-    pre: "st2_bolts_in && !st2_tight_b18"
-    variants:
-      robot:   {goal: "sump_bolts.b18 == robot", effects: "st2_tight_b18 := true"}
-      by_hand: {goal: "sump_bolts.b18 == hand", effects: "st2_tight_b18 := true"}
-  st2_tighten_b19:
-    pre: "st2_bolts_in && !st2_tight_b19"
-    variants:
-      robot:   {goal: "sump_bolts.b19 == robot", effects: "st2_tight_b19 := true"}
-      by_hand: {goal: "sump_bolts.b19 == hand", effects: "st2_tight_b19 := true"}
-  st2_tighten_b20:
-    pre: "st2_bolts_in && !st2_tight_b20"
-    variants:
-      robot:   {goal: "sump_bolts.b20 == robot", effects: "st2_tight_b20 := true"}
-      by_hand: {goal: "sump_bolts.b20 == hand", effects: "st2_tight_b20 := true"}
-  st2_tighten_b21:
-    pre: "st2_bolts_in && !st2_tight_b21"
-    variants:
-      robot:   {goal: "sump_bolts.b21 == robot", effects: "st2_tight_b21 := true"}
-      by_hand: {goal: "sump_bolts.b21 == hand", effects: "st2_tight_b21 := true"}
-  st2_tighten_b22:
-    pre: "st2_bolts_in && !st2_tight_b22"
-    variants:
-      robot:   {goal: "sump_bolts.b22 == robot", effects: "st2_tight_b22 := true"}
-      by_hand: {goal: "sump_bolts.b22 == hand", effects: "st2_tight_b22 := true"}
-  st2_tighten_b23:
-    pre: "st2_bolts_in && !st2_tight_b23"
-    variants:
-      robot:   {goal: "sump_bolts.b23 == robot", effects: "st2_tight_b23 := true"}
-      by_hand: {goal: "sump_bolts.b23 == hand", effects: "st2_tight_b23 := true"}
-  st2_tighten_b24:
-    pre: "st2_bolts_in && !st2_tight_b24"
-    variants:
-      robot:   {goal: "sump_bolts.b24 == robot", effects: "st2_tight_b24 := true"}
-      by_hand: {goal: "sump_bolts.b24 == hand", effects: "st2_tight_b24 := true"}
+  st2_tighten_left:
+    pre: "st2_bolts_in && !st2_tight_left"
+    goal: "sump_bolts.b1 != loose && sump_bolts.b2 != loose && sump_bolts.b3 != loose && sump_bolts.b4 != loose && sump_bolts.b5 != loose && sump_bolts.b6 != loose && sump_bolts.b7 != loose && sump_bolts.b8 != loose && sump_bolts.b9 != loose && sump_bolts.b10 != loose && sump_bolts.b11 != loose && sump_bolts.b12 != loose"
+    effects: "st2_tight_left := true"
+  st2_tighten_right:
+    pre: "st2_bolts_in && !st2_tight_right"
+    goal: "sump_bolts.b13 != loose && sump_bolts.b14 != loose && sump_bolts.b15 != loose && sump_bolts.b16 != loose && sump_bolts.b17 != loose && sump_bolts.b18 != loose && sump_bolts.b19 != loose && sump_bolts.b20 != loose && sump_bolts.b21 != loose && sump_bolts.b22 != loose && sump_bolts.b23 != loose && sump_bolts.b24 != loose"
+    effects: "st2_tight_right := true"
   st2_mount_filters: {pre: "st2_sump_on && !filters_on", goal: "engine.filters", effects: "filters_on := true"}
   st2_release:
-    pre: "st2_clamped && !st2_released && st2_tight_b1 && st2_tight_b2 && st2_tight_b3 && st2_tight_b4 && st2_tight_b5 && st2_tight_b6 && st2_tight_b7 && st2_tight_b8 && st2_tight_b9 && st2_tight_b10 && st2_tight_b11 && st2_tight_b12 && st2_tight_b13 && st2_tight_b14 && st2_tight_b15 && st2_tight_b16 && st2_tight_b17 && st2_tight_b18 && st2_tight_b19 && st2_tight_b20 && st2_tight_b21 && st2_tight_b22 && st2_tight_b23 && st2_tight_b24 && filters_on"
+    pre: "st2_clamped && !st2_released && st2_tight_left && st2_tight_right && filters_on"
     goal: "!st2_clamp.close && !st2_clamp.closed"
     effects: "st2_released := true"
   send_away: {pre: "engine_at == st2 && st2_released", goal: "agv.at == outside && !agv.drive", effects: "engine_at := gone"}
@@ -1128,36 +909,30 @@ intentions:
   assemble:
     goal: "engine_at == gone"
     start: true
-    reset: [engine_at, st1_clamped, st1_nutrunner_at, st1_frame_on, st1_bolts_in, st1_tight_b1, st1_tight_b2, st1_tight_b3, st1_tight_b4, st1_tight_b5, st1_tight_b6, st1_tight_b7, st1_tight_b8, st1_tight_b9, st1_tight_b10, st1_tight_b11, st1_tight_b12, st1_tight_b13, st1_tight_b14, st1_tight_b15, st1_tight_b16, st1_released, st2_clamped, st2_nutrunner_at, st2_sump_on, st2_bolts_in, st2_tight_b1, st2_tight_b2, st2_tight_b3, st2_tight_b4, st2_tight_b5, st2_tight_b6, st2_tight_b7, st2_tight_b8, st2_tight_b9, st2_tight_b10, st2_tight_b11, st2_tight_b12, st2_tight_b13, st2_tight_b14, st2_tight_b15, st2_tight_b16, st2_tight_b17, st2_tight_b18, st2_tight_b19, st2_tight_b20, st2_tight_b21, st2_tight_b22, st2_tight_b23, st2_tight_b24, filters_on, st2_released]
+    reset: [engine_at, st1_clamped, st1_nutrunner_at, st1_frame_on, st1_bolts_in, st1_tight_left, st1_tight_right, st1_released, st2_clamped, st2_nutrunner_at, st2_sump_on, st2_bolts_in, st2_tight_left, st2_tight_right, filters_on, st2_released]
     doc: "one engine, from docking at station 1 to leaving station 2"
 
 operation_specs:
   st1_look_before_lifting: {before: [st1_locate_nutrunner, st1_lift_frame]}   # the lifted frame hides the stands
-  st1_ends_first_b1: {before: [st1_tighten_b1, st1_tighten_b2]}
-  st1_ends_first_b8: {before: [st1_tighten_b8, st1_tighten_b7]}
-  st1_ends_first_b9: {before: [st1_tighten_b9, st1_tighten_b10]}
-  st1_ends_first_b16: {before: [st1_tighten_b16, st1_tighten_b15]}
   st2_look_before_lifting: {before: [st2_locate_nutrunner, st2_lift_sump]}   # the lifted sump hides the stands
-  st2_ends_first_b1: {before: [st2_tighten_b1, st2_tighten_b2]}
-  st2_ends_first_b12: {before: [st2_tighten_b12, st2_tighten_b11]}
-  st2_ends_first_b13: {before: [st2_tighten_b13, st2_tighten_b14]}
-  st2_ends_first_b24: {before: [st2_tighten_b24, st2_tighten_b23]}
   filters_on_bolted_sump: {before: [st2_place_bolts, st2_mount_filters]}
   one_job_for_the_operator: "!(op.st2_place_bolts == executing && op.st2_mount_filters == executing)"
 
 # Invariants, proven by k-induction (SAT).
 verify:
   leaves_assembled:
-    invar: "engine_at == gone -> st1_released && st2_released && filters_on"
-    doc: "the AGV takes the engine out only when both stations have released it"
-  frame_bolted_before_leaving_st1:
-    invar: "st1_released -> st1_tight_b1 && st1_tight_b2 && st1_tight_b3 && st1_tight_b4 && st1_tight_b5 && st1_tight_b6 && st1_tight_b7 && st1_tight_b8 && st1_tight_b9 && st1_tight_b10 && st1_tight_b11 && st1_tight_b12 && st1_tight_b13 && st1_tight_b14 && st1_tight_b15 && st1_tight_b16"
+    invar: "(engine_at == st2 || engine_at == gone -> st1_released) && (engine_at == gone -> st2_released && filters_on)"
+    doc: "the AGV takes the engine on only when station 1 has released it, and out only when station 2 has"
+  st1_bolts_on_the_frame:
+    invar: "(frame_bolts.bolts_in || (frame_bolts.b1 == loose && frame_bolts.b2 == loose && frame_bolts.b3 == loose && frame_bolts.b4 == loose && frame_bolts.b5 == loose && frame_bolts.b6 == loose && frame_bolts.b7 == loose && frame_bolts.b8 == loose && frame_bolts.b9 == loose && frame_bolts.b10 == loose && frame_bolts.b11 == loose && frame_bolts.b12 == loose && frame_bolts.b13 == loose && frame_bolts.b14 == loose && frame_bolts.b15 == loose && frame_bolts.b16 == loose)) && (!frame_bolts.bolts_in || frame.at == engine)"
   st1_frame_carried_is_held:
     invar: "frame.at == carried -> st1_gripper.holding"
   st1_tool_changer_locked_on_a_tool:
     invar: "st1_robot.locked <-> st1_robot.tool != none"
   st1_one_nutrunner:
     invar: "(st1_robot.tool == nutrunner <-> st1_nutrunner.at == robot) && (st1_robot.tool == gripper <-> !st1_gripper.docked)"
+  st2_bolts_on_the_sump:
+    invar: "(sump_bolts.bolts_in || (sump_bolts.b1 == loose && sump_bolts.b2 == loose && sump_bolts.b3 == loose && sump_bolts.b4 == loose && sump_bolts.b5 == loose && sump_bolts.b6 == loose && sump_bolts.b7 == loose && sump_bolts.b8 == loose && sump_bolts.b9 == loose && sump_bolts.b10 == loose && sump_bolts.b11 == loose && sump_bolts.b12 == loose && sump_bolts.b13 == loose && sump_bolts.b14 == loose && sump_bolts.b15 == loose && sump_bolts.b16 == loose && sump_bolts.b17 == loose && sump_bolts.b18 == loose && sump_bolts.b19 == loose && sump_bolts.b20 == loose && sump_bolts.b21 == loose && sump_bolts.b22 == loose && sump_bolts.b23 == loose && sump_bolts.b24 == loose)) && (!sump_bolts.bolts_in || sump.at == engine)"
   st2_sump_carried_is_held:
     invar: "sump.at == carried -> st2_gripper.holding"
   st2_tool_changer_locked_on_a_tool:

@@ -99,11 +99,15 @@ def run_scenario(
     actions: Sequence[tuple[float, Action]] = (),
     until: float | None = 600.0,
     seed: int = 0,
+    extract: bool = True,
 ) -> Scenario:
     """Run `model` (guards are extracted here) with the intentions `intents` (default: the
     model's `start: true` ones), the fault script text `faults`, the command script text
-    `commands` and engine calls at given times (`actions`), in virtual time."""
-    model = guarded(model)
+    `commands` and engine calls at given times (`actions`), in virtual time. With
+    `extract=False` the model is taken as already guarded (a large model's guards, extracted
+    once for several tests)."""
+    if extract:
+        model = guarded(model)
     script = load_faults_text(faults, model, "<faults>") if faults else None
     engine, plant = build_engine(model, (), script, seed=seed, virtual=True)
     if commands:
