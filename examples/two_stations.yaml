@@ -12,6 +12,11 @@
 # the rack (station 2 is station 1 mirrored). Specifications coordinate the plant; they are
 # not a safety function (the safety PLC keeps people safe).
 #
+# Guard extraction takes minutes on this model today (the AGV and the operator join all the
+# specifications into one group; issue 13): every command that uses the guards (show,
+# guards, plan, check, run) waits for it; then `seqplan run` takes an engine through both
+# stations in seconds.
+#
 # Written by examples/two_stations.py (the stations repeat the same equipment, and each bolt
 # the same rules); change the script and write this file again rather than edit it by hand.
 #
@@ -921,7 +926,7 @@ operation_specs:
 # Invariants, proven by k-induction (SAT).
 verify:
   leaves_assembled:
-    invar: "(engine_at == st2 || engine_at == gone -> st1_released) && (engine_at == gone -> st2_released && filters_on)"
+    invar: "(engine_at == st2 || engine_at == gone -> st1_released) && (engine_at == gone -> st2_released) && (st2_released -> filters_on)"
     doc: "the AGV takes the engine on only when station 1 has released it, and out only when station 2 has"
   st1_bolts_on_the_frame:
     invar: "(frame_bolts.bolts_in || (frame_bolts.b1 == loose && frame_bolts.b2 == loose && frame_bolts.b3 == loose && frame_bolts.b4 == loose && frame_bolts.b5 == loose && frame_bolts.b6 == loose && frame_bolts.b7 == loose && frame_bolts.b8 == loose && frame_bolts.b9 == loose && frame_bolts.b10 == loose && frame_bolts.b11 == loose && frame_bolts.b12 == loose && frame_bolts.b13 == loose && frame_bolts.b14 == loose && frame_bolts.b15 == loose && frame_bolts.b16 == loose)) && (!frame_bolts.bolts_in || frame.at == engine)"

@@ -88,7 +88,7 @@ def test_the_engine_assembles_at_both_stations() -> None:
     assert dict(run.summary.completed_operations) == {op.name: 1 for op in model.operations}
     final = run.final
     for joint in ("frame_bolts", "sump_bolts"):
-        bolts = [name for name in model.variables if name.startswith(f"{joint}.b")]
+        bolts = [name for name in model.variables if re.fullmatch(rf"{joint}\.b\d+", name)]
         assert bolts and all(final[b] in ("robot", "hand") for b in bolts)
     assert final["frame.at"] == final["sump.at"] == "engine" and final["engine.filters"]
     assert final["agv.at"] == "outside" and final["engine_at"] == "gone"
@@ -97,7 +97,7 @@ def test_the_engine_assembles_at_both_stations() -> None:
     # every bolt of both stations was tightened once, by a robot or by the operator's hand
     observed = [e.effect for e in run.of(ev.EffectObserved) if isinstance(e, ev.EffectObserved)]
     for station, joint in (("st1", "frame_bolts"), ("st2", "sump_bolts")):
-        bolts = [name for name in model.variables if name.startswith(f"{joint}.b")]
+        bolts = [name for name in model.variables if re.fullmatch(rf"{joint}\.b\d+", name)]
         tightened = [
             e
             for e in observed
