@@ -46,6 +46,11 @@ class Station:
         return self.bolt_names[self.bolts // 2 :]
 
     @property
+    def corners(self) -> list[str]:
+        """The ends of each side: the robot's nutrunner tightens them (documented torque)."""
+        return [self.left[0], self.left[-1], self.right[0], self.right[-1]]
+
+    @property
     def left_tasks(self) -> list[str]:
         return [f"{self.id}_lift", f"{self.id}_place_bolts", f"{self.id}_bolts_left"]
 
@@ -86,7 +91,7 @@ def header() -> list[str]:
 # Guard extraction takes minutes on this model today (the AGV and the operator join all the
 # specifications into one group; issue 13): every command that uses the guards (show,
 # guards, plan, check, run) waits for it; then `seqplan run` takes an engine through both
-# stations in seconds.
+# stations in about a minute.
 #
 # Written by examples/two_stations.py (the stations repeat the same equipment, and each bolt
 # the same rules); change the script and write this file again rather than edit it by hand.
@@ -114,8 +119,10 @@ def header() -> list[str]:
 #
 # Operations: bring_engine; at each station: stN_clamp, stN_locate_nutrunner (on stand A or
 # B; station 2 looks while station 1 still works), stN_lift_PART, stN_place_bolts,
-# stN_tighten_left and stN_tighten_right (each side's bolts, by the robot or by hand, bolt by
-# bolt as the plan has it), st2_mount_filters, stN_release; to_st2 between them; send_away.
+# stN_tighten_left and stN_tighten_right (each side's bolts, bolt by bolt as the plan has it:
+# the two at the ends of a side only by the robot's nutrunner, whose torque is documented,
+# the others by the robot or by hand), st2_mount_filters, stN_release; to_st2 between them;
+# send_away.
 # The intention `assemble` does one engine through both stations.
 #
 # Try:
@@ -128,7 +135,7 @@ model: two_stations
 defaults:
   effect_timeout: 10s
   max_steps: 40          # an engine's operation plan: a start and a completion per operation
-  plan_budget: 10s
+  plan_budget: 30s       # a plant this size: some transition plans take seconds
 resources:""".splitlines()
 
 
@@ -412,6 +419,8 @@ def operator() -> list[str]:
         B = s.joint
         for side, bolts in (("left", s.left), ("right", s.right)):
             for b in bolts:
+                if b in s.corners:
+                    continue
                 out.append(
                     f'      hand_{s.id}_{b}: {{do: "task == {s.id}_bolts_{side} && at == {s.id}_{side} && {B}.bolts_in && {B}.{b} == loose / {B}.{b} := hand", timeout: 1min}}'
                 )

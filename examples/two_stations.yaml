@@ -1,6 +1,6 @@
 # Two final-assembly stations in a line, sharing one AGV and one operator: the assembly cell
 # of examples/assembly_cell.yaml grown to a plant.
-# Size: 17 resources, 244 transitions, 310 specifications, 18 operations.
+# Size: 17 resources, 236 transitions, 310 specifications, 18 operations.
 #
 # A truck engine arrives on the AGV and stops at station 1 (st1), where a robot and the
 # operator lift the ladder frame onto it and 16 bolts hold it; the AGV takes it on to
@@ -15,7 +15,7 @@
 # Guard extraction takes minutes on this model today (the AGV and the operator join all the
 # specifications into one group; issue 13): every command that uses the guards (show,
 # guards, plan, check, run) waits for it; then `seqplan run` takes an engine through both
-# stations in seconds.
+# stations in about a minute.
 #
 # Written by examples/two_stations.py (the stations repeat the same equipment, and each bolt
 # the same rules); change the script and write this file again rather than edit it by hand.
@@ -43,8 +43,10 @@
 #
 # Operations: bring_engine; at each station: stN_clamp, stN_locate_nutrunner (on stand A or
 # B; station 2 looks while station 1 still works), stN_lift_PART, stN_place_bolts,
-# stN_tighten_left and stN_tighten_right (each side's bolts, by the robot or by hand, bolt by
-# bolt as the plan has it), st2_mount_filters, stN_release; to_st2 between them; send_away.
+# stN_tighten_left and stN_tighten_right (each side's bolts, bolt by bolt as the plan has it:
+# the two at the ends of a side only by the robot's nutrunner, whose torque is documented,
+# the others by the robot or by hand), st2_mount_filters, stN_release; to_st2 between them;
+# send_away.
 # The intention `assemble` does one engine through both stations.
 #
 # Try:
@@ -57,7 +59,7 @@ model: two_stations
 defaults:
   effect_timeout: 10s
   max_steps: 40          # an engine's operation plan: a start and a completion per operation
-  plan_budget: 10s
+  plan_budget: 30s       # a plant this size: some transition plans take seconds
 resources:
   agv:
     doc: "the AGV carrying the engine through both stations; a new engine comes with each docking at station 1"
@@ -709,23 +711,18 @@ resources:
       let_go: {do: "guiding && (task != st1_lift || frame.at == engine) && (task != st2_lift || sump.at == engine) / guiding := false", timeout: 30s}
       place_st1_bolts: {do: "task == st1_place_bolts && at == st1_left && frame.at == engine && !frame_bolts.bolts_in / frame_bolts.bolts_in := true", timeout: 3min, doc: "acknowledged on the watch"}
       place_st2_bolts: {do: "task == st2_place_bolts && at == st2_left && sump.at == engine && !sump_bolts.bolts_in / sump_bolts.bolts_in := true", timeout: 3min, doc: "acknowledged on the watch"}
-      hand_st1_b1: {do: "task == st1_bolts_left && at == st1_left && frame_bolts.bolts_in && frame_bolts.b1 == loose / frame_bolts.b1 := hand", timeout: 1min}
       hand_st1_b2: {do: "task == st1_bolts_left && at == st1_left && frame_bolts.bolts_in && frame_bolts.b2 == loose / frame_bolts.b2 := hand", timeout: 1min}
       hand_st1_b3: {do: "task == st1_bolts_left && at == st1_left && frame_bolts.bolts_in && frame_bolts.b3 == loose / frame_bolts.b3 := hand", timeout: 1min}
       hand_st1_b4: {do: "task == st1_bolts_left && at == st1_left && frame_bolts.bolts_in && frame_bolts.b4 == loose / frame_bolts.b4 := hand", timeout: 1min}
       hand_st1_b5: {do: "task == st1_bolts_left && at == st1_left && frame_bolts.bolts_in && frame_bolts.b5 == loose / frame_bolts.b5 := hand", timeout: 1min}
       hand_st1_b6: {do: "task == st1_bolts_left && at == st1_left && frame_bolts.bolts_in && frame_bolts.b6 == loose / frame_bolts.b6 := hand", timeout: 1min}
       hand_st1_b7: {do: "task == st1_bolts_left && at == st1_left && frame_bolts.bolts_in && frame_bolts.b7 == loose / frame_bolts.b7 := hand", timeout: 1min}
-      hand_st1_b8: {do: "task == st1_bolts_left && at == st1_left && frame_bolts.bolts_in && frame_bolts.b8 == loose / frame_bolts.b8 := hand", timeout: 1min}
-      hand_st1_b9: {do: "task == st1_bolts_right && at == st1_right && frame_bolts.bolts_in && frame_bolts.b9 == loose / frame_bolts.b9 := hand", timeout: 1min}
       hand_st1_b10: {do: "task == st1_bolts_right && at == st1_right && frame_bolts.bolts_in && frame_bolts.b10 == loose / frame_bolts.b10 := hand", timeout: 1min}
       hand_st1_b11: {do: "task == st1_bolts_right && at == st1_right && frame_bolts.bolts_in && frame_bolts.b11 == loose / frame_bolts.b11 := hand", timeout: 1min}
       hand_st1_b12: {do: "task == st1_bolts_right && at == st1_right && frame_bolts.bolts_in && frame_bolts.b12 == loose / frame_bolts.b12 := hand", timeout: 1min}
       hand_st1_b13: {do: "task == st1_bolts_right && at == st1_right && frame_bolts.bolts_in && frame_bolts.b13 == loose / frame_bolts.b13 := hand", timeout: 1min}
       hand_st1_b14: {do: "task == st1_bolts_right && at == st1_right && frame_bolts.bolts_in && frame_bolts.b14 == loose / frame_bolts.b14 := hand", timeout: 1min}
       hand_st1_b15: {do: "task == st1_bolts_right && at == st1_right && frame_bolts.bolts_in && frame_bolts.b15 == loose / frame_bolts.b15 := hand", timeout: 1min}
-      hand_st1_b16: {do: "task == st1_bolts_right && at == st1_right && frame_bolts.bolts_in && frame_bolts.b16 == loose / frame_bolts.b16 := hand", timeout: 1min}
-      hand_st2_b1: {do: "task == st2_bolts_left && at == st2_left && sump_bolts.bolts_in && sump_bolts.b1 == loose / sump_bolts.b1 := hand", timeout: 1min}
       hand_st2_b2: {do: "task == st2_bolts_left && at == st2_left && sump_bolts.bolts_in && sump_bolts.b2 == loose / sump_bolts.b2 := hand", timeout: 1min}
       hand_st2_b3: {do: "task == st2_bolts_left && at == st2_left && sump_bolts.bolts_in && sump_bolts.b3 == loose / sump_bolts.b3 := hand", timeout: 1min}
       hand_st2_b4: {do: "task == st2_bolts_left && at == st2_left && sump_bolts.bolts_in && sump_bolts.b4 == loose / sump_bolts.b4 := hand", timeout: 1min}
@@ -736,8 +733,6 @@ resources:
       hand_st2_b9: {do: "task == st2_bolts_left && at == st2_left && sump_bolts.bolts_in && sump_bolts.b9 == loose / sump_bolts.b9 := hand", timeout: 1min}
       hand_st2_b10: {do: "task == st2_bolts_left && at == st2_left && sump_bolts.bolts_in && sump_bolts.b10 == loose / sump_bolts.b10 := hand", timeout: 1min}
       hand_st2_b11: {do: "task == st2_bolts_left && at == st2_left && sump_bolts.bolts_in && sump_bolts.b11 == loose / sump_bolts.b11 := hand", timeout: 1min}
-      hand_st2_b12: {do: "task == st2_bolts_left && at == st2_left && sump_bolts.bolts_in && sump_bolts.b12 == loose / sump_bolts.b12 := hand", timeout: 1min}
-      hand_st2_b13: {do: "task == st2_bolts_right && at == st2_right && sump_bolts.bolts_in && sump_bolts.b13 == loose / sump_bolts.b13 := hand", timeout: 1min}
       hand_st2_b14: {do: "task == st2_bolts_right && at == st2_right && sump_bolts.bolts_in && sump_bolts.b14 == loose / sump_bolts.b14 := hand", timeout: 1min}
       hand_st2_b15: {do: "task == st2_bolts_right && at == st2_right && sump_bolts.bolts_in && sump_bolts.b15 == loose / sump_bolts.b15 := hand", timeout: 1min}
       hand_st2_b16: {do: "task == st2_bolts_right && at == st2_right && sump_bolts.bolts_in && sump_bolts.b16 == loose / sump_bolts.b16 := hand", timeout: 1min}
@@ -748,7 +743,6 @@ resources:
       hand_st2_b21: {do: "task == st2_bolts_right && at == st2_right && sump_bolts.bolts_in && sump_bolts.b21 == loose / sump_bolts.b21 := hand", timeout: 1min}
       hand_st2_b22: {do: "task == st2_bolts_right && at == st2_right && sump_bolts.bolts_in && sump_bolts.b22 == loose / sump_bolts.b22 := hand", timeout: 1min}
       hand_st2_b23: {do: "task == st2_bolts_right && at == st2_right && sump_bolts.bolts_in && sump_bolts.b23 == loose / sump_bolts.b23 := hand", timeout: 1min}
-      hand_st2_b24: {do: "task == st2_bolts_right && at == st2_right && sump_bolts.bolts_in && sump_bolts.b24 == loose / sump_bolts.b24 := hand", timeout: 1min}
       mount_filters: {do: "task == st2_filters && at == st2_right && sump.at == engine && !engine.filters / engine.filters := true", timeout: 3min}
     maintenance:
       step_back: {do: "true / at := away, guiding := false", doc: "the operator steps out of the line"}
