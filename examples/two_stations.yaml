@@ -12,9 +12,10 @@
 # the rack (station 2 is station 1 mirrored). Specifications coordinate the plant; they are
 # not a safety function (the safety PLC keeps people safe).
 #
-# Guard extraction takes minutes on this model today (the AGV and the operator join all the
-# specifications into one group; issue 13): every command that uses the guards (show,
-# guards, plan, check, run) waits for it; then `seqplan run` takes an engine through both
+# Guard extraction takes about 10 s on this model (the AGV and the operator couple the
+# stations' specifications: cones of up to 83 variables), and every command that uses the
+# guards (show, plan, check, run) waits for it; `seqplan guards`, which writes every guard
+# out as people read them, takes minutes. `seqplan run` then takes an engine through both
 # stations in about a minute.
 #
 # Written by examples/two_stations.py (the stations repeat the same equipment, and each bolt

@@ -6,8 +6,8 @@ the engine takes an engine through both stations on the discrete plant in virtua
 without any state it passes through violating a specification, and that a plan from
 `seqplan plan` replays on the guarded model.
 
-Guard extraction on this model is the slow part (one group of specifications: the AGV and
-the operator join the stations), so it runs once per session and everything shares it.
+Guard extraction on this model is the slow part (its specifications join through the AGV and
+the operator: cones of up to 83 variables), so it runs once per session and is shared.
 """
 
 from __future__ import annotations
@@ -75,9 +75,11 @@ def test_the_file_is_what_its_generator_writes() -> None:
 def test_the_plant_loads_and_shows_without_warnings() -> None:
     found = supervisor()
     assert not model_warnings(plant(), found.guarded())
-    guarded = {g.transition for g in found.guards if g.causes}
     # the couplings a user would expect guards for: the AGV, the clamps, the shared operator
-    assert {"agv.go", "st1_clamp.unclamp", "st2_robot.to_rack", "operator.ask_st1_lift"} <= guarded
+    # (only these four made readable: all of them take minutes, which is `seqplan guards`)
+    transitions = {t.name: t for t in plant().all_transitions}
+    for name in ("agv.go", "st1_clamp.unclamp", "st2_robot.to_rack", "operator.ask_st1_lift"):
+        assert found.guard_of(transitions[name]).causes, name
 
 
 def test_the_engine_assembles_at_both_stations() -> None:
