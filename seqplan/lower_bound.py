@@ -204,7 +204,7 @@ def lm_cut(
         if h[end] == 0:
             return round(total)
         chosen = [max(a.pre, key=h.__getitem__) for a in acts]  # the precondition choice
-        near = _goal_zone(end, acts, cost, chosen, achievers)
+        near = _goal_zone(end, cost, chosen, achievers)
         cut = _cut(start, acts, chosen, near, h, users)
         least = min(cost[i] for i in cut)
         total += least
@@ -238,11 +238,7 @@ def _hmax(
 
 
 def _goal_zone(
-    end: int,
-    acts: Sequence[_Action],
-    cost: Sequence[float],
-    chosen: Sequence[int],
-    achievers: list[list[int]],
+    end: int, cost: Sequence[float], chosen: Sequence[int], achievers: list[list[int]]
 ) -> set[int]:
     """The facts from which the goal is reached over zero-cost justification edges."""
     zone = {end}
