@@ -703,8 +703,7 @@ def run(
 
     if resume is not None and (journal is not None or no_journal):
         raise click.UsageError("--resume goes on writing its journal: not with --journal")
-    if journal is not None and no_journal:
-        raise click.UsageError("--journal and --no-journal exclude each other")
+    _refuse_clashes(plant, layout, journal, no_journal)
     if model is None and resume is None:
         raise click.UsageError("Missing argument 'MODEL' (or --resume FILE)")
     if model is None:
@@ -737,8 +736,6 @@ def run(
         record=record,
         record_every=record_every,
     )
-    if layout is not None and plant != "plant2d":
-        raise click.UsageError("--layout goes with --plant plant2d")
     sys.exit(run_model(load_model(Path(model)), options))
 
 
@@ -792,10 +789,7 @@ def dashboard(
     """Run the cell under the operator dashboard: watch, start, cancel, hold, ask why not."""
     from seqplan.tui.dashboard.launch import DashboardOptions, run_dashboard
 
-    if journal is not None and no_journal:
-        raise click.UsageError("--journal and --no-journal exclude each other")
-    if layout is not None and plant != "plant2d":
-        raise click.UsageError("--layout goes with --plant plant2d")
+    _refuse_clashes(plant, layout, journal, no_journal)
     options = DashboardOptions(
         plant=plant,
         faults=faults,
@@ -816,6 +810,14 @@ def _duration(text: str, option: str = "--until", longest: float | None = None) 
         raise click.BadParameter(f"{error}{hint}", param_hint=option) from None
     assert seconds is not None
     return seconds
+
+
+def _refuse_clashes(plant: str, layout: str | None, journal: str | None, no_journal: bool) -> None:
+    """The shared options of `run` and `dashboard` that exclude each other."""
+    if journal is not None and no_journal:
+        raise click.UsageError("--journal and --no-journal exclude each other")
+    if layout is not None and plant != "plant2d":
+        raise click.UsageError("--layout goes with --plant plant2d")
 
 
 def _raise_stopped(signum: int, _frame: object) -> None:
