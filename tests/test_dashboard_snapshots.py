@@ -12,13 +12,12 @@ the screen shows and where.
 
 from __future__ import annotations
 
-import asyncio
 from collections.abc import Callable
 from dataclasses import replace
 from typing import Any
 
 import pytest
-from test_dashboard import MODELS, SMALL, WIDE
+from test_dashboard import MODELS, SMALL, WIDE, until
 from textual.pilot import Pilot
 
 from seqplan.python_models import load_any_model
@@ -45,11 +44,7 @@ def reach(condition: Callable[[Dashboard], bool]) -> Callable[[Pilot[Any]], Any]
     async def run_before(pilot: Pilot[Summary | None]) -> None:
         app = pilot.app
         assert isinstance(app, Dashboard)
-        loop = asyncio.get_running_loop()
-        end = loop.time() + 15
-        while not condition(app):
-            assert loop.time() < end, "the state was not reached in time"
-            await pilot.pause(0.05)
+        await until(pilot, lambda: condition(app), seconds=15)
         app.redraw()
         await pilot.pause(0.1)
 

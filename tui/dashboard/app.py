@@ -30,6 +30,7 @@ from seqplan.errors import ModelErrors
 from seqplan.query import parse_assignment
 from seqplan.runtime.commands import CELL, Action, Answer, Command
 from seqplan.runtime.engine import Engine, Summary
+from seqplan.runtime.intentions import IntentionRun
 from seqplan.runtime.why_not import UnknownSubject
 from seqplan.tui.dashboard import rows
 from seqplan.tui.dashboard.digest import Digest, LogLine
@@ -324,9 +325,12 @@ class Dashboard(App[Summary | None]):
 
         self.push_screen(PickerScreen("Start which intention?", choices), picked)
 
-    def action_cancel_intention(self) -> None:
+    def _selected_run(self) -> IntentionRun | None:
         label = self._selected("intentions")
-        run = next((r for r in self.engine.intentions if r.label == label), None)
+        return next((r for r in self.engine.intentions if r.label == label), None)
+
+    def action_cancel_intention(self) -> None:
+        run = self._selected_run()
         if run is None or run.finished:
             self.notify("select an unfinished intention first", severity="warning", markup=False)
             return
@@ -341,8 +345,7 @@ class Dashboard(App[Summary | None]):
     def action_restart(self) -> None:
         """The selected instance's intention anew: its unfinished instances are cancelled and a
         new one is started (the next product after a spoilt one)."""
-        label = self._selected("intentions")
-        run = next((r for r in self.engine.intentions if r.label == label), None)
+        run = self._selected_run()
         if run is None:
             self.notify("select an intention first", severity="warning", markup=False)
             return
@@ -453,12 +456,16 @@ class Dashboard(App[Summary | None]):
             choices = [(s, f"{t or s} ({s})") for s, t in steps]
             self.push_screen(PickerScreen("Which step did you do?", choices), confirm)
 
-    def action_ack(self) -> None:
-        work = [
+    def _work(self) -> list[tuple[str, str]]:
+        """The work instructions with an effect to acknowledge: (effect, what it says)."""
+        return [
             (i.expected[0], f"{i.texts[0] if i.texts else ''} ({i.expected[0]})".strip())
             for i in self.digest.instructions.values()
             if i.expected
         ]
+
+    def action_ack(self) -> None:
+        work = self._work()
         if not work:
             self.notify("no work instruction to acknowledge", severity="warning", markup=False)
             return
@@ -518,7 +525,7 @@ class Dashboard(App[Summary | None]):
         found = set()
         if rows.suggested_steps(self.engine):
             found.add("done")
-        if any(i.expected for i in self.digest.instructions.values()):
+        if self._work():
             found.add("ack")
         return frozenset(found)
 
