@@ -25,7 +25,7 @@ from __future__ import annotations
 import heapq
 import itertools
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 from seqplan.domains import Domain, Value
@@ -65,6 +65,7 @@ class _Relaxed:
         self.ids: dict[tuple[str, object], int] = {}
         self.actions: list[_Action] = []
         self.costs: list[float] = []
+        self._compiled: dict[Expr, Evaluator] = {}
 
     @property
     def size(self) -> int:
@@ -100,7 +101,7 @@ class _Relaxed:
 
     def condition(self, expr: Expr, fixed: Mapping[str, Value] | None = None) -> list[int] | None:
         """Facts every state where `expr` holds has (None: it holds nowhere)."""
-        projected = _projection(expr, self.domains, fixed or {})
+        projected = _projection(expr, self.domains, fixed or {}, self.compiled)
         if projected is None:
             return None
         facts = [self.one_of(name, values) for name, values in projected.items()]
@@ -110,17 +111,15 @@ class _Relaxed:
         reads = sorted(
             frozenset().union(*(variables_of(a.value) for a in assigned if a.value is not None))
         )
-        sizes = math.prod(len(self.domains[r].values()) for r in reads)
-        if not reads or sizes > COPIES_UP_TO:
-            self._copy(guard, assigned, {}, exact=not reads)
+        if math.prod(len(self.domains[r].values()) for r in reads) > COPIES_UP_TO:
+            self._copy(guard, assigned, {})
             return
         for values in itertools.product(*(self.domains[r].values() for r in reads)):
-            self._copy(guard, assigned, dict(zip(reads, values, strict=True)), exact=True)
+            self._copy(guard, assigned, dict(zip(reads, values, strict=True)))
 
-    def _copy(
-        self, guard: Expr, assigned: Sequence[Action], fixed: dict[str, Value], exact: bool
-    ) -> None:
-        """One action: the guard's conditions with `fixed` values, and what it adds."""
+    def _copy(self, guard: Expr, assigned: Sequence[Action], fixed: dict[str, Value]) -> None:
+        """One action: the guard's conditions with `fixed` values, and what it adds (every
+        value of a target whose new value depends on variables not fixed)."""
         pre = self.condition(guard, fixed)
         if pre is None:
             return
@@ -128,19 +127,28 @@ class _Relaxed:
         add: list[int] = []
         for a in assigned:
             domain = self.domains[a.target].values()
-            if a.value is None or not exact:
+            if a.value is None or not variables_of(a.value) <= fixed.keys():
                 add += [self.fact(a.target, v) for v in domain]
-            else:
-                value = compile_expr(a.value)(fixed)
-                if value in domain:  # out of its domain: no such step
-                    add.append(self.fact(a.target, value))
-                else:
-                    return
+                continue
+            value = self.compiled(a.value)(fixed)
+            if value not in domain:  # out of its domain: no such step
+                return
+            add.append(self.fact(a.target, value))
         self._add(tuple(dict.fromkeys(pre)), tuple(dict.fromkeys(add)), 1.0)
+
+    def compiled(self, expr: Expr) -> Evaluator:
+        """`compile_expr`, once per expression (the copies evaluate the same ones)."""
+        found = self._compiled.get(expr)
+        if found is None:
+            found = self._compiled[expr] = compile_expr(expr)
+        return found
 
 
 def _projection(
-    expr: Expr, domains: Mapping[str, Domain], fixed: Mapping[str, Value]
+    expr: Expr,
+    domains: Mapping[str, Domain],
+    fixed: Mapping[str, Value],
+    compiled: Callable[[Expr], Evaluator],
 ) -> dict[str, frozenset[Value]] | None:
     """For each variable, the values it can have where `expr` holds (with `fixed` values
     taken as given), conjunct by conjunct; a conjunct over too many assignments is left out.
@@ -150,7 +158,7 @@ def _projection(
         names = sorted(variables_of(part) - fixed.keys())
         if math.prod(len(domains[n].values()) for n in names) > ENUMERATE_UP_TO:
             continue
-        test: Evaluator = compile_expr(part)
+        test = compiled(part)
         seen: dict[str, set[Value]] = {n: set() for n in names}
         any_holds = False
         for values in itertools.product(*(domains[n].values() for n in names)):
