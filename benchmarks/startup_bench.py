@@ -80,7 +80,10 @@ def main() -> int:
             ("show conveyor", ["show", conveyor]),
             ("plan conveyor", ["plan", conveyor, "--goal", "conveyor.s2"]),
             ("plan Hanoi 3", ["plan", str(hanoi), "--goal", hanoi_goal(3)]),
-            ("plan Hanoi 3, --backend nusmv", ["plan", str(hanoi), "--goal", hanoi_goal(3)]),
+            (
+                "plan Hanoi 3, --backend nusmv",
+                ["plan", str(hanoi), "--goal", hanoi_goal(3), "--backend", "nusmv"],
+            ),
             ("plan bolt cell 3×6", ["plan", str(bolts), "--goal", bolts_goal]),
             ("plan assembly cell", ["plan", assembly, "--goal", "engine.bolts_in"]),
             (
@@ -91,8 +94,6 @@ def main() -> int:
         print("| command | fastest | median |")
         print("|---|---:|---:|")
         for name, command in commands:
-            if "nusmv" in name:
-                command = [*command, "--backend", "nusmv"]
             fastest, median = timed([SEQPLAN, *command], args.runs)
             print(f"| `{name}` | {fastest:.2f} s | {median:.2f} s |", flush=True)
     return 0

@@ -351,7 +351,8 @@ class Unrolling(Gates):
             # it (encoded for a longer horizon before) may stand still, so a shorter problem
             # needs no continuation of the layers that happen to be there
             self._at_most_one(list(acts.values()))
-            self._taken.append(taken := self._new())
+            taken = self._new()
+            self._taken.append(taken)
             self._add([-taken, *acts.values()])
             if i > 0:  # of two commuting steps in a row, the first by name goes first
                 for first, second in self.commuting:
