@@ -1182,7 +1182,8 @@ class Engine:
             return
         if self._quiet and not self._wanted() and not self._planning_busy:
             self._quiet = False
-        if self._active_operations() and not self._wanted():
+        if self._active_operations() and not self._wanted() and not self._planning_busy:
+            # while a plan is computed, asking again would cancel it at every tick
             self._request("transitions", "the plan is done but operations still execute")
 
     # drivers -----------------------------------------------------------------------------

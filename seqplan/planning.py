@@ -70,11 +70,13 @@ class PlanStep:
 class PlanStats:
     mode: Mode
     horizon: int
-    """Rounds (fast) or transitions (optimal) of the encoding that answered."""
+    """Rounds (fast) or transitions (optimal) of the encoding that answered; a plan of
+    fast mode's greedy search counts its steps."""
     seconds: float
     proven_shortest: bool
     backend: str = "sat"
     detail: str = ""
+    """How the plan was found, where the mode does not say (fast mode's greedy search)."""
 
 
 @dataclass(frozen=True)
@@ -193,3 +195,12 @@ def dependencies(system: System, transitions: Sequence[str]) -> tuple[frozenset[
             )
         )
     return tuple(result)
+
+
+def rounds(depends_on: Sequence[frozenset[int]]) -> int:
+    """The length of the longest chain of dependent steps: how many rounds a plan takes
+    when every step runs as soon as the steps it waits for have."""
+    depth: list[int] = []
+    for waits in depends_on:
+        depth.append(1 + max((depth[i] for i in waits), default=0))
+    return max(depth, default=0)

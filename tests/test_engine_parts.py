@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import asyncio
 import itertools
+import threading
 from dataclasses import replace
 
 import pytest
@@ -250,3 +251,60 @@ def test_a_livelock_is_not_gone_round_again_at_every_tick() -> None:
     taken = [e for e in run.events if isinstance(e, ev.TransitionTaken)]
     assert 100 <= len(taken) <= 2 * 101 + 10, len(taken)  # one livelocked tick, not 300
     assert run.summary.end_reason == "reached 30 s"
+
+
+TWO_STEPS = """
+model: two_steps
+resources:
+  m:
+    goal: {x: "0..2 = 0"}
+    controlled: {up: "m.x < 2 / m.x := m.x + 1"}
+decisions:
+  one: bool = false
+  two: bool = false
+operations:
+  first: {pre: "!one", goal: "m.x == 1", effects: "one := true"}
+  second: {pre: "one && !two", goal: "m.x == 2", effects: "two := true"}
+intentions:
+  both: {goal: "two", start: true}
+"""
+
+
+class _HeldPlanner(SatPlanner):
+    """Holds its second call (the plan for `second`, asked for when `first` completes)
+    until the test releases it: a plan that takes longer than several ticks."""
+
+    release = threading.Event()
+    calls = 0
+
+    def plan(self, problem: PlanningProblem, cancel: CancelToken | None = None) -> PlanResult:
+        type(self).calls += 1
+        if type(self).calls == 2:
+            assert type(self).release.wait(timeout=60)
+        return super().plan(problem, cancel)
+
+
+def test_a_plan_that_takes_several_ticks_is_not_cancelled_by_the_ticks() -> None:
+    """Found when fast mode's greedy search made a plan of the assembly cell take 0.2 s:
+    while it was computed, every tick saw the old plan finished and an operation executing,
+    asked for a plan again and so cancelled the one in progress, for ever. Here the second
+    plan is held for a second of virtual time (ten ticks) on the planning thread."""
+    model = guarded(load_model_text(TWO_STEPS, "<two_steps>"))
+    plant = DiscretePlant(model, None, seed=0)
+    engine = Engine(
+        model,
+        transition_planner=_HeldPlanner,
+        operation_planner=SatOperationPlanner,
+        drivers=[plant],
+    )
+    requests: list[str] = []
+    engine.bus.listen(
+        lambda e: requests.append(e.reason) if isinstance(e, ev.PlanRequested) else None
+    )
+    loop = virtual_event_loop()
+    loop.call_later(1.0, _HeldPlanner.release.set)
+    with asyncio.Runner(loop_factory=lambda: loop) as runner:
+        summary = runner.run(engine.run(until=30.0))
+    assert summary.end_reason == "every intention finished", summary
+    assert _HeldPlanner.calls == 2
+    assert not [r for r in requests if "operations still execute" in r], requests

@@ -21,6 +21,8 @@ def describe_search(result: PlanResult) -> str:
     if optimal:
         how = "optimal mode" if stats.backend == "sat" else "BMC"
         return f"{how}, proven shortest, {millis}"
+    if stats.detail:
+        return f"fast mode, {stats.detail}, not proven shortest, {millis}"
     rounds = "round" if stats.horizon == 1 else "rounds"
     return f"fast mode, {stats.horizon} {rounds}, not proven shortest, {millis}"
 

@@ -66,5 +66,6 @@ def result_json(result: PlanResult) -> dict[str, Any]:
             "horizon": stats.horizon,
             "seconds": round(stats.seconds, 6),
             "proven_shortest": stats.proven_shortest,
+            "search": stats.detail or f"{stats.mode.value} mode",
         },
     }

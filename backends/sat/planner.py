@@ -3,7 +3,11 @@
 Fast mode searches horizons of parallel rounds as Rintanen, Heljanko and Niemelä (2006)
 recommend (their algorithm B): several horizons at once, each with a share of the effort
 that shrinks geometrically with its length, on one incremental solver whose learnt clauses
-all horizons share; the first plan found is linearized and stripped of unneeded steps.
+all horizons share; a plan found is linearized. After each pass over the horizons, a greedy
+best-first search over states (`seqplan.heuristic_search`) goes on for as long as the pass
+took: it walks straight to the goal where the delete relaxation tells well how far it is,
+which is where SAT calls grow hard (resources that must wait while one works). Either plan
+is then stripped of the steps it does not need.
 Optimal mode deepens one transition at a time and so proves the plan shortest.
 
 Every call has a time budget (a timer interrupts the solver; the answer is then `unknown`)
@@ -19,6 +23,7 @@ import time
 from seqplan import no_plan
 from seqplan.backends.sat.encoding import Unrolling
 from seqplan.backends.sat.linearize import drop_unneeded, linearize
+from seqplan.heuristic_search import GreedySearch, SearchResult, StateSearch
 from seqplan.lower_bound import lower_bound
 from seqplan.model import Model
 from seqplan.planning import (
@@ -31,6 +36,7 @@ from seqplan.planning import (
     PlanStep,
     dependencies,
     replay,
+    rounds,
 )
 from seqplan.protocols import CancelToken
 from seqplan.system import System
@@ -43,6 +49,10 @@ FIRST_BUDGET = 25
 """Conflicts given to the shortest open horizon in the first pass (doubled every pass)."""
 MAX_EFFORT = float(2**31 - 1)
 """Where the doubling stops: a conflict budget the solver takes (a C long) at any bound."""
+EXPANSIONS_PER_CONFLICT = 1.0
+"""The greedy search's slice after a pass: states expanded per conflict the pass gave its
+shortest horizon (an expansion costs about what the pass's conflicts over all its
+horizons do, measured on the bolt cells and the assembly cell)."""
 
 
 class SatPlanner:
@@ -60,6 +70,14 @@ class SatPlanner:
         self.system = System(model)
         self._solver = solver
         self._unrollings: dict[tuple[Mode, bool], Unrolling] = {}
+        self._state_search: GreedySearch | None = None
+
+    @property
+    def state_search(self) -> GreedySearch:
+        """Fast mode's greedy search over states, its relaxation built on first use."""
+        if self._state_search is None:
+            self._state_search = GreedySearch(self.system)
+        return self._state_search
 
     def unrolling(self, mode: Mode, recovery: bool = False) -> Unrolling:
         """The encoding for a mode; `recovery` for start states guard extraction forbids."""
@@ -73,8 +91,9 @@ class SatPlanner:
         return found
 
     def prepare(self) -> None:
-        """Build fast mode's encoding (the runtime's) now, its first window of horizons
-        included, so the first plan does not pay for it."""
+        """Build fast mode's relaxation and encoding (the runtime's) now, its first window of
+        horizons included, so the first plan does not pay for them."""
+        _ = self.state_search
         self.unrolling(Mode.FAST).ensure(min(WINDOW, self.model.defaults.max_steps))
 
     def close(self) -> None:
@@ -152,25 +171,70 @@ class SatPlanner:
         deadline: float,
         token: CancelToken,
     ) -> PlanResult:
+        """Algorithm B's passes, each followed by a slice of the greedy search that grows
+        with the pass's effort: whichever suits the problem answers, in a few times its
+        own time. Both budgets count work, not time, so the answer does not depend on the
+        machine's speed."""
+        search: StateSearch | None = self.state_search.start(problem)
         lowest = 1  # every shorter horizon is refuted
         effort = float(FIRST_BUDGET)
         while lowest <= problem.max_steps:
-            horizons = range(lowest, min(problem.max_steps, lowest + WINDOW - 1) + 1)
-            for n in horizons:
-                if n < lowest:
-                    continue
-                if token.cancelled or time.monotonic() >= deadline:  # an interrupt between
-                    return self._unknown(problem, n, started, token)  # two calls may be lost
-                share = max(1, int(effort * GAMMA ** (n - lowest)))
-                answer = unrolling.solve(self._assumptions(unrolling, problem, n), share)
-                if answer is True:
-                    return self._found_rounds(unrolling, problem, n, started)
-                if answer is False:
-                    lowest = n + 1  # monotone: rounds may be empty, so all shorter fail too
-                elif token.cancelled or time.monotonic() >= deadline:
-                    return self._unknown(problem, n, started, token)
+            answer = self._pass(unrolling, problem, lowest, effort, started, deadline, token)
+            if isinstance(answer, PlanResult):
+                return answer
+            lowest = answer
+            if search is not None:
+                slice_ = effort * EXPANSIONS_PER_CONFLICT
+                found = search.run(deadline, lambda: token.cancelled, slice_)
+                if found.steps is not None:
+                    result = self._found_greedy(problem, found, started)
+                    if result is not None:
+                        return result
+                if found.steps is not None or found.exhausted:
+                    search = None
+                if token.cancelled or time.monotonic() >= deadline:
+                    return self._unknown(problem, lowest, started, token)
             effort = min(effort * 2, MAX_EFFORT)
         return self._no_plan(problem, problem.max_steps, started, deadline)
+
+    def _pass(
+        self,
+        unrolling: Unrolling,
+        problem: PlanningProblem,
+        lowest: int,
+        effort: float,
+        started: float,
+        deadline: float,
+        token: CancelToken,
+    ) -> PlanResult | int:
+        """One pass over the window of horizons from `lowest`: a plan, `unknown` (out of
+        time or cancelled), or the new lowest horizon not refuted."""
+        for n in range(lowest, min(problem.max_steps, lowest + WINDOW - 1) + 1):
+            if n < lowest:
+                continue
+            if token.cancelled or time.monotonic() >= deadline:  # an interrupt between
+                return self._unknown(problem, n, started, token)  # two calls may be lost
+            share = max(1, int(effort * GAMMA ** (n - lowest)))
+            answer = unrolling.solve(self._assumptions(unrolling, problem, n), share)
+            if answer is True:
+                return self._found_rounds(unrolling, problem, n, started)
+            if answer is False:
+                lowest = n + 1  # monotone: rounds may be empty, so all shorter fail too
+            elif token.cancelled or time.monotonic() >= deadline:
+                return self._unknown(problem, n, started, token)
+        return lowest
+
+    def _found_greedy(
+        self, problem: PlanningProblem, found: SearchResult, started: float
+    ) -> PlanResult | None:
+        """The greedy search's plan, shortened; None if its rounds exceed the bound."""
+        assert found.steps is not None
+        steps = drop_unneeded(self.system, problem, found.steps)
+        depth = rounds(dependencies(self.system, [s.transition for s in steps]))
+        if depth > problem.max_steps:
+            return None
+        detail = f"greedy search, {found.expanded} states expanded"
+        return self._found(problem, steps, depth, started, proven=False, detail=detail)
 
     def _found_rounds(
         self, unrolling: Unrolling, problem: PlanningProblem, n: int, started: float
@@ -193,6 +257,7 @@ class SatPlanner:
         started: float,
         *,
         proven: bool,
+        detail: str = "",
     ) -> PlanResult:
         verdict = replay(self.system, problem, steps)
         if not verdict.ok:  # the encoding disagrees with the semantics: a bug, never an answer
@@ -202,13 +267,14 @@ class SatPlanner:
         plan = Plan(
             problem.initial, tuple(steps), dependencies(self.system, [s.transition for s in steps])
         )
-        stats = self._stats(problem, horizon, started, proven)
+        stats = self._stats(problem, horizon, started, proven, detail)
         return PlanResult(PlanStatus.FOUND, stats, plan)
 
     def _stats(
-        self, problem: PlanningProblem, horizon: int, started: float, proven: bool
+        self, problem: PlanningProblem, horizon: int, started: float, proven: bool, detail: str = ""
     ) -> PlanStats:
-        return PlanStats(problem.mode, horizon, time.monotonic() - started, proven, self.name)
+        seconds = time.monotonic() - started
+        return PlanStats(problem.mode, horizon, seconds, proven, self.name, detail)
 
     def _result(
         self,

@@ -1,0 +1,270 @@
+"""Fast plans by greedy best-first search over states, guided by the FF heuristic.
+
+Fast mode's SAT search (`backends/sat/planner.py`) buys speed with parallel rounds. On a
+cell where most resources must wait while one works (robots that may not stand side by
+side), the rounds buy nothing and the SAT calls grow hard: 11 s on the 6x10 bolt cell.
+A search over states, guided by how far the delete relaxation (`seqplan.relaxation`) says
+the goal still is, walks straight there: the FF heuristic (Hoffmann and Nebel, "The FF
+planning system", JAIR 2001), evaluated lazily, with the relaxed plan's first steps tried
+first (preferred operators; Richter and Helmert, ICAPS 2009).
+
+Steps are the runner's (`seqplan.planning.replay`): automatic transitions first when one is
+enabled, never into a state that violates a specification or that guard extraction
+forbids, switched-off transitions never, frozen variables unchanged; the goal must be
+stable and every required completion fired. The search holds no bound and proves nothing
+shortest: it stops at its deadline (to go on later), on cancellation, or when every
+reachable state was seen (then no plan exists).
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+import math
+import time
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+
+from seqplan.domains import Value
+from seqplan.expr import Expr
+from seqplan.planning import PlanningProblem, PlanStep
+from seqplan.relaxation import RelaxedTask
+from seqplan.system import CompiledTransition, State, System, compile_expr
+
+PREFERRED_BONUS = 0.5
+"""Taken off the heuristic value of a state reached by a step of the relaxed plan."""
+CHECK_EVERY = 16
+"""Expansions between two looks at the clock and the cancel flag."""
+
+Key = tuple[tuple[Value, ...], frozenset[str]]
+"""A search node: the state's values in `System.variables` order, and which of the required
+completions have fired on the way."""
+_Entry = tuple[float, int, int, Key, State, "CompiledTransition | None"]
+"""In the queue: estimate, depth (ties go to the shallower), order of arrival, the node, its
+state and the step that reached it (not yet checked against the specifications)."""
+
+
+@dataclass(frozen=True)
+class SearchResult:
+    steps: list[PlanStep] | None
+    """A plan, or None: out of time, cancelled, or every reachable state seen."""
+    expanded: int
+    exhausted: bool = False
+    """Whether every state reachable by the runner's steps was seen (no plan exists)."""
+
+
+class GreedySearch:
+    """The relaxation, built once per system; `start` begins a search for one problem."""
+
+    def __init__(self, system: System) -> None:
+        self.system = system
+        self.task = RelaxedTask(system)
+        self.index = {t.name: i for i, t in enumerate(system.transitions)}
+        self._goals: dict[Expr, list[int] | None] = {}
+
+    def start(self, problem: PlanningProblem) -> StateSearch:
+        if problem.goal not in self._goals:
+            self._goals[problem.goal] = self.task.condition(problem.goal)
+        return StateSearch(self, problem, self._goals[problem.goal])
+
+    def search(
+        self, problem: PlanningProblem, deadline: float, cancelled: Callable[[], bool]
+    ) -> SearchResult:
+        """One search, run to its end or to the deadline."""
+        return self.start(problem).run(deadline, cancelled)
+
+
+class StateSearch:
+    """One search: its queue and the parents of the states it reached. `run` goes on from
+    where the last call stopped, so a portfolio can give it slices of work."""
+
+    def __init__(
+        self, owner: GreedySearch, problem: PlanningProblem, goal_facts: list[int] | None
+    ) -> None:
+        self.system = owner.system
+        self.task = owner.task
+        self.index = owner.index
+        self.problem = problem
+        self.goal_facts = goal_facts or []
+        self.goal = compile_expr(problem.goal)
+        self.required = problem.completions.union(*problem.completion_choices)
+        self.off_actions = {
+            a
+            for name in problem.disabled
+            if name in self.index
+            for a in self.task.copies[self.index[name]]
+        }
+        self.candidates = [t for t in self.system.transitions if t.name not in problem.disabled]
+        self.names = self.system.variables
+        self.needs = [len(set(a.pre)) for a in self.task.actions]
+        start = dict(problem.initial)
+        key = self._key(start, frozenset())
+        self.parent: dict[Key, tuple[Key, str, State] | None] = {key: None}
+        self.counter = itertools.count()
+        self.queue: list[_Entry] = []
+        if goal_facts is not None:  # else the goal holds nowhere: nothing to search
+            self.queue.append((0.0, 0, next(self.counter), key, start, None))
+        self.expanded = 0
+
+    def run(
+        self, until: float, cancelled: Callable[[], bool], expansions: float = math.inf
+    ) -> SearchResult:
+        """Go on until a plan, the deadline `until`, cancellation, or `expansions` more
+        states expanded (a budget that, unlike time, makes the answer deterministic)."""
+        queue = self.queue
+        countdown = CHECK_EVERY
+        stop = self.expanded + expansions
+        while queue and self.expanded < stop:
+            countdown -= 1
+            if not countdown:
+                countdown = CHECK_EVERY
+                if cancelled() or time.monotonic() >= until:
+                    return SearchResult(None, self.expanded)
+            _, depth, _, key, state, by = heapq.heappop(queue)
+            if by is not None and not self._allowed(by, state):
+                continue
+            self.expanded += 1
+            fired = key[1]
+            if self._reached(state, fired):
+                queue.clear()  # the search is over
+                return SearchResult(self._path(key), self.expanded)
+            estimate, preferred = self._heuristic(state, fired)
+            if estimate is None:  # the relaxation cannot reach the goal from here
+                continue
+            for t, after in self._steps(state):
+                now = fired | {t.name} if t.name in self.required else fired
+                child = self._key(after, now)
+                if child in self.parent:
+                    continue
+                self.parent[child] = (key, t.name, after)
+                bonus = PREFERRED_BONUS if t.name in preferred else 0.0
+                entry = (estimate - bonus, depth + 1, next(self.counter), child, after, t)
+                heapq.heappush(queue, entry)
+        return SearchResult(None, self.expanded, exhausted=not queue)
+
+    def _allowed(self, t: CompiledTransition, after: State) -> bool:
+        """Whether the state `t` led to violates no specification. Checked only when the
+        state is taken from the queue, as most never are: violating one is a property of
+        the state (the state before held them all), so a state another step reaches
+        later would fail it too, and a state seen first this way is rightly never seen
+        again."""
+        return all(check(after) for _, check in self.system.specs_touching(t.transition.writes))
+
+    def _key(self, state: State, fired: frozenset[str]) -> Key:
+        return tuple(state[n] for n in self.names), fired
+
+    def _path(self, key: Key) -> list[PlanStep]:
+        steps: list[PlanStep] = []
+        link = self.parent[key]
+        while link is not None:
+            previous, name, state = link
+            steps.append(PlanStep(name, state))
+            link = self.parent[previous]
+        return steps[::-1]
+
+    def _reached(self, state: State, fired: frozenset[str]) -> bool:
+        problem = self.problem
+        if not problem.completions <= fired:
+            return False
+        if any(not choice & fired for choice in problem.completion_choices):
+            return False
+        return self.system.stable(self.goal, state, problem.disabled)
+
+    def _steps(self, state: State) -> Iterator[tuple[CompiledTransition, dict[str, Value]]]:
+        """The runner's steps from `state` (`seqplan.planning.replay`'s rules), but for the
+        specifications (`_allowed`)."""
+        system = self.system
+        urgent = system.enabled_automatic(state, self.problem.disabled)
+        frozen = self.problem.frozen
+        for t in urgent or self.candidates:  # urgent: the enabled automatic ones only
+            for after in system.successors(t, state):
+                if all(after[name] == state[name] for name in frozen):
+                    yield t, after
+
+    def _heuristic(self, state: State, fired: frozenset[str]) -> tuple[float | None, set[str]]:
+        """FF: the size of a relaxed plan from `state` (h_add's best supporters), and the
+        transitions of its steps that can be taken at once; None where the relaxation
+        cannot reach the goal."""
+        task = self.task
+        cost, supporter, action_cost = self._h_add(task.facts_of(state))
+        wanted = list(self.goal_facts)
+        if any(cost[f] == math.inf for f in wanted):
+            return None, set()
+        plan: set[int] = set()
+        for group in self._pending(fired):
+            best = min(
+                (a for t in group for a in task.copies[t] if a not in self.off_actions),
+                key=action_cost.__getitem__,
+                default=None,
+            )
+            if best is None or action_cost[best] == math.inf:
+                return None, set()
+            plan.add(best)
+            wanted += task.actions[best].pre
+        seen: set[int] = set()
+        while wanted:
+            fact = wanted.pop()
+            if fact in seen or cost[fact] == 0:
+                continue
+            seen.add(fact)
+            plan.add(supporter[fact])
+            wanted += task.actions[supporter[fact]].pre
+        preferred = {
+            self.system.transitions[task.actions[a].transition].name
+            for a in plan
+            if task.actions[a].transition >= 0 and all(cost[p] == 0 for p in task.actions[a].pre)
+        }
+        return sum(task.costs[a] for a in plan), preferred
+
+    def _pending(self, fired: frozenset[str]) -> list[list[int]]:
+        """The required completions not yet fired, each as the transitions that would do."""
+        problem = self.problem
+        groups = [[self.index[name]] for name in sorted(problem.completions - fired)]
+        groups += [
+            [self.index[name] for name in sorted(choice)]
+            for choice in problem.completion_choices
+            if not choice & fired
+        ]
+        return groups
+
+    def _h_add(self, facts: list[int]) -> tuple[list[float], list[int], list[float]]:
+        """h_add of every fact by a generalized Dijkstra, with each fact's cheapest achiever
+        and every action's cost (what a relaxed plan is read from)."""
+        task = self.task
+        actions = task.actions
+        size = task.size
+        cost = [math.inf] * size
+        supporter = [-1] * size
+        action_cost = [math.inf] * len(actions)
+        waiting = list(self.needs)
+        queue: list[tuple[float, int]] = []
+        off = self.off_actions
+
+        def fire(i: int) -> None:
+            if i in off:
+                return
+            reached = task.costs[i] + sum(cost[p] for p in actions[i].pre)
+            action_cost[i] = reached
+            for q in actions[i].add:
+                if reached < cost[q]:
+                    cost[q] = reached
+                    supporter[q] = i
+                    heapq.heappush(queue, (reached, q))
+
+        for f in facts:
+            cost[f] = 0.0
+        queue.extend((0.0, f) for f in sorted(set(facts)))  # sorted: already a heap
+        for i, a in enumerate(actions):
+            if not a.pre:
+                fire(i)
+        settled = [False] * size
+        while queue:
+            _, fact = heapq.heappop(queue)
+            if settled[fact]:
+                continue
+            settled[fact] = True
+            for i in task.users[fact]:
+                waiting[i] -= 1
+                if waiting[i] == 0:
+                    fire(i)
+        return cost, supporter, action_cost

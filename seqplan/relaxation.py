@@ -1,0 +1,187 @@
+"""The delete relaxation of a model: facts, and transitions as actions that only add them.
+
+A planning problem's relaxation is easier than the problem itself in every respect, so what
+it says cannot be reached cannot be, and its plans' lengths say how far a goal is: the
+lower bound of optimal mode (`seqplan.lower_bound`) and the heuristic that guides fast
+mode's greedy search (`seqplan.heuristic_search`) are both computed on it.
+
+What is relaxed:
+- a variable may hold several values at once, and never loses one (delete relaxation);
+- a transition needs only what its guard says about each variable on its own (the guard's
+  projection onto it, computed exactly for small domains, else dropped); extracted guards,
+  forbidden states, stability of the goal, frozen variables and switched-off transitions
+  are left out;
+- an assignment whose value depends on variables becomes one copy per value of them (when
+  few), or adds every value of its target.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+
+from seqplan.domains import Domain, Value
+from seqplan.expr import Action, Binary, Expr, variables_of
+from seqplan.system import Evaluator, System, compile_expr
+
+ENUMERATE_UP_TO = 4096
+"""Assignments tried when projecting a guard's conjunct onto its variables."""
+COPIES_UP_TO = 64
+"""Values of the variables an assignment reads, each its own copy of the transition."""
+
+
+@dataclass(frozen=True)
+class RelaxedAction:
+    pre: tuple[int, ...]
+    add: tuple[int, ...]
+    transition: int = -1
+    """The index of the transition it is a copy of in `System.transitions` (-1: none, a
+    fact's free consequence)."""
+
+
+class RelaxedTask:
+    """Facts (a variable's value, or "one of these values") and the actions over them, with
+    the indices a search over them needs; built once per system, grown by `condition`."""
+
+    def __init__(self, system: System) -> None:
+        self.domains: Mapping[str, Domain] = system.domains
+        self.ids: dict[tuple[str, object], int] = {}
+        self.actions: list[RelaxedAction] = []
+        self.costs: list[float] = []
+        self.users: list[list[int]] = []
+        """For each fact, the actions that need it."""
+        self.copies: list[list[int]] = [[] for _ in system.transitions]
+        """For each transition, its actions."""
+        self._compiled: dict[Expr, Evaluator] = {}
+        for index, t in enumerate(system.transitions):
+            self._add_transition(index, t.transition.guard, t.transition.actions)
+
+    @property
+    def size(self) -> int:
+        return len(self.ids)
+
+    def facts_of(self, state: Mapping[str, Value]) -> list[int]:
+        """The facts that hold in a state."""
+        return [self.fact(name, value) for name, value in state.items()]
+
+    def fact(self, name: str, value: Value) -> int:
+        return self._id((name, value))
+
+    def _id(self, key: tuple[str, object]) -> int:
+        found = self.ids.get(key)
+        if found is None:
+            found = self.ids[key] = len(self.ids)
+            self.users.append([])
+        return found
+
+    def one_of(self, name: str, values: frozenset[Value]) -> int | None:
+        """A fact for "`name` has one of `values`" (None: any value does)."""
+        domain = self.domains[name].values()
+        if len(values) == len(domain):
+            return None
+        if len(values) == 1:
+            return self.fact(name, next(iter(values)))
+        key = (name, values)
+        if key not in self.ids:
+            fact = self._id(key)
+            for value in domain:  # free: having a value that is one of them
+                if value in values:
+                    self._add((self.fact(name, value),), (fact,), 0.0)
+        return self.ids[key]
+
+    def _add(
+        self, pre: tuple[int, ...], add: tuple[int, ...], cost: float, transition: int = -1
+    ) -> None:
+        index = len(self.actions)
+        self.actions.append(RelaxedAction(pre, add, transition))
+        self.costs.append(cost)
+        for fact in set(pre):
+            self.users[fact].append(index)
+        if transition >= 0:
+            self.copies[transition].append(index)
+
+    def condition(self, expr: Expr, fixed: Mapping[str, Value] | None = None) -> list[int] | None:
+        """Facts every state where `expr` holds has (None: it holds nowhere)."""
+        projected = _projection(expr, self.domains, fixed or {}, self.compiled)
+        if projected is None:
+            return None
+        facts = [self.one_of(name, values) for name, values in projected.items()]
+        return [f for f in facts if f is not None]
+
+    def _add_transition(self, index: int, guard: Expr, assigned: Sequence[Action]) -> None:
+        reads = sorted(
+            frozenset().union(*(variables_of(a.value) for a in assigned if a.value is not None))
+        )
+        if math.prod(len(self.domains[r].values()) for r in reads) > COPIES_UP_TO:
+            self._copy(index, guard, assigned, {})
+            return
+        for values in itertools.product(*(self.domains[r].values() for r in reads)):
+            self._copy(index, guard, assigned, dict(zip(reads, values, strict=True)))
+
+    def _copy(
+        self, index: int, guard: Expr, assigned: Sequence[Action], fixed: dict[str, Value]
+    ) -> None:
+        """One action: the guard's conditions with `fixed` values, and what it adds (every
+        value of a target whose new value depends on variables not fixed)."""
+        pre = self.condition(guard, fixed)
+        if pre is None:
+            return
+        pre += [self.fact(name, value) for name, value in fixed.items()]
+        add: list[int] = []
+        for a in assigned:
+            domain = self.domains[a.target].values()
+            if a.value is None or not variables_of(a.value) <= fixed.keys():
+                add += [self.fact(a.target, v) for v in domain]
+                continue
+            value = self.compiled(a.value)(fixed)
+            if value not in domain:  # out of its domain: no such step
+                return
+            add.append(self.fact(a.target, value))
+        self._add(tuple(dict.fromkeys(pre)), tuple(dict.fromkeys(add)), 1.0, index)
+
+    def compiled(self, expr: Expr) -> Evaluator:
+        """`compile_expr`, once per expression (the copies evaluate the same ones)."""
+        found = self._compiled.get(expr)
+        if found is None:
+            found = self._compiled[expr] = compile_expr(expr)
+        return found
+
+
+def _projection(
+    expr: Expr,
+    domains: Mapping[str, Domain],
+    fixed: Mapping[str, Value],
+    compiled: Callable[[Expr], Evaluator],
+) -> dict[str, frozenset[Value]] | None:
+    """For each variable, the values it can have where `expr` holds (with `fixed` values
+    taken as given), conjunct by conjunct; a conjunct over too many assignments is left out.
+    None when some conjunct holds nowhere."""
+    allowed: dict[str, frozenset[Value]] = {}
+    for part in _conjuncts(expr):
+        names = sorted(variables_of(part) - fixed.keys())
+        if math.prod(len(domains[n].values()) for n in names) > ENUMERATE_UP_TO:
+            continue
+        test = compiled(part)
+        seen: dict[str, set[Value]] = {n: set() for n in names}
+        any_holds = False
+        for values in itertools.product(*(domains[n].values() for n in names)):
+            state = {**fixed, **dict(zip(names, values, strict=True))}
+            if test(state):
+                any_holds = True
+                for n, v in zip(names, values, strict=True):
+                    seen[n].add(v)
+        if not any_holds:
+            return None
+        for n, values_seen in seen.items():
+            allowed[n] = allowed.get(n, frozenset(values_seen)) & frozenset(values_seen)
+            if not allowed[n]:
+                return None
+    return allowed
+
+
+def _conjuncts(expr: Expr) -> list[Expr]:
+    if isinstance(expr, Binary) and expr.op == "&&":
+        return [*_conjuncts(expr.left), *_conjuncts(expr.right)]
+    return [expr]

@@ -1,0 +1,106 @@
+"""Fast mode's greedy search over states (seqplan.heuristic_search) against breadth-first
+search, on random problems and on the bolt cells.
+
+Every plan it returns must replay under the runner's rules; it must find a plan whenever one
+exists (a finite state space, and it prunes only states the sound relaxation proves hopeless),
+and it may say "every reachable state seen" only where the oracle finds no plan at all.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from oracle import shortest_plan
+from planning_models import planning_cases
+
+from seqplan import Model
+from seqplan.backends.guards import guarded
+from seqplan.backends.sat import SatPlanner
+from seqplan.heuristic_search import CHECK_EVERY, GreedySearch
+from seqplan.planning import PlanningProblem, PlanStatus, replay, rounds
+from seqplan.system import System
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benchmarks"))
+from bolt_cell import bolt_cell, expected_shortest, goal_expr
+
+UNBOUNDED = 200
+CASES = settings(
+    max_examples=300, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
+)
+
+
+def never() -> bool:
+    return False
+
+
+def soon() -> float:
+    return time.monotonic() + 60
+
+
+@CASES
+@given(planning_cases())
+def test_the_search_agrees_with_breadth_first_search(case: tuple[Model, PlanningProblem]) -> None:
+    model, problem = case
+    system = System(model)
+    found = GreedySearch(system).search(problem, soon(), never)
+    best = shortest_plan(system, replace(problem, max_steps=UNBOUNDED))
+    if best is None:
+        assert found.steps is None and found.exhausted, found
+        return
+    assert found.steps is not None, "a plan exists, but the search gave up"
+    assert replay(system, problem, found.steps).ok, replay(system, problem, found.steps)
+    assert len(found.steps) >= len(best)
+
+
+@pytest.mark.parametrize(("robots", "bolts"), [(3, 4), (3, 6), (4, 6), (2, 8), (4, 8)])
+def test_on_the_bolt_cells_the_plan_is_the_shortest(robots: int, bolts: int) -> None:
+    """The relaxation counts the steps left exactly here, so the search walks the optimum."""
+    model, text = bolt_cell(robots, bolts)
+    model = guarded(model)
+    system = System(model)
+    problem = PlanningProblem(model.initial_state(), goal_expr(model, text), max_steps=100)
+    found = GreedySearch(system).search(problem, soon(), never)
+    assert found.steps is not None
+    assert replay(system, problem, found.steps).ok
+    assert len(found.steps) == expected_shortest(robots, bolts)
+
+
+def test_a_cancelled_search_stops_within_a_few_expansions() -> None:
+    model, text = bolt_cell(4, 8)
+    system = System(model)
+    problem = PlanningProblem(model.initial_state(), goal_expr(model, text))
+    found = GreedySearch(system).search(problem, soon(), lambda: True)
+    assert found.steps is None and not found.exhausted
+    assert found.expanded < CHECK_EVERY
+
+
+def test_fast_mode_takes_the_greedy_plan_where_its_rounds_fit_the_bound() -> None:
+    """On the 6x10 bolt cell the SAT passes stall (robots must wait while one works) and
+    the greedy search's slices between them answer, with the shortest plan."""
+    model, text = bolt_cell(6, 10)
+    planner = SatPlanner(model)
+    problem = PlanningProblem(
+        model.initial_state(), goal_expr(model, text), max_steps=64, budget=30
+    )
+    greedy = planner.plan(problem)
+    assert greedy.status is PlanStatus.FOUND and greedy.plan is not None
+    assert greedy.stats.detail.startswith("greedy search")
+    assert len(greedy.plan.steps) == expected_shortest(6, 10)
+    assert greedy.stats.horizon == rounds(greedy.plan.depends_on) <= problem.max_steps
+    # a bound below the greedy plan's rounds: that plan is not an answer
+    tight = planner.plan(replace(problem, max_steps=greedy.stats.horizon - 1, budget=2))
+    assert tight.stats.detail == ""
+    if tight.status is PlanStatus.FOUND:
+        assert tight.plan is not None and tight.stats.horizon < greedy.stats.horizon
+        assert replay(planner.system, problem, tight.plan.steps).ok
+
+
+def test_rounds_is_the_longest_chain_of_waiting_steps() -> None:
+    assert rounds(()) == 0
+    assert rounds((frozenset(), frozenset(), frozenset())) == 1
+    assert rounds((frozenset(), frozenset({0}), frozenset(), frozenset({1, 2}))) == 3
