@@ -124,9 +124,8 @@ def test_plan_the_thesis_conveyor() -> None:
     result = run("plan", "examples/conveyor.yaml", "--goal", "conveyor.s2")
     assert result.returncode == 0, result.stderr
     lines = result.stdout.splitlines()
-    assert lines[0].startswith(
-        "Plan to conveyor.s2: 3 steps (fast mode, 3 rounds, not proven shortest"
-    )
+    assert lines[0].startswith("Plan to conveyor.s2: 3 steps (fast mode, 3 rounds")
+    assert "not proven shortest" in lines[0]
     header = lines[1].split()
     assert "conveyor.motor" in header and header[-1] == "transition"
     rows = [line.split("│") for line in lines[3:]]

@@ -22,7 +22,7 @@ from seqplan import Model
 from seqplan.backends.guards import guarded
 from seqplan.backends.sat import SatPlanner
 from seqplan.heuristic_search import CHECK_EVERY, GreedySearch
-from seqplan.planning import PlanningProblem, PlanStatus, replay, rounds
+from seqplan.planning import Mode, PlanningProblem, PlanStatus, replay, rounds
 from seqplan.system import System
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benchmarks"))
@@ -98,6 +98,21 @@ def test_fast_mode_takes_the_greedy_plan_where_its_rounds_fit_the_bound() -> Non
     if tight.status is PlanStatus.FOUND:
         assert tight.plan is not None and tight.stats.horizon < greedy.stats.horizon
         assert replay(planner.system, problem, tight.plan.steps).ok
+
+
+def test_optimal_mode_proves_a_greedy_plan_as_long_as_the_lower_bound_shortest() -> None:
+    """At 6x10, SAT does not refute or satisfy the optimum's length in a minute; the
+    greedy plan is as long as the LM-cut bound, so it is proven with no SAT call."""
+    model, text = bolt_cell(6, 10)
+    planner = SatPlanner(model)
+    problem = PlanningProblem(
+        model.initial_state(), goal_expr(model, text), max_steps=40, budget=60, mode=Mode.OPTIMAL
+    )
+    result = planner.plan(problem)
+    assert result.status is PlanStatus.FOUND and result.plan is not None
+    assert result.stats.proven_shortest
+    assert len(result.plan.steps) == expected_shortest(6, 10)
+    assert replay(planner.system, problem, result.plan.steps).ok
 
 
 def test_rounds_is_the_longest_chain_of_waiting_steps() -> None:

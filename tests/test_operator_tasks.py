@@ -91,10 +91,11 @@ def test_an_acknowledgement_that_cannot_be_true_is_refused() -> None:
 def test_the_assembly_cell_instructs_its_operator() -> None:
     run = run_scenario(model_from("examples/assembly_cell.yaml"))
     shown = [(e.instruction, e.expected) for e in instructions(run.events)]
-    assert shown[0] == (
-        "task = lift",
-        ("operator.go_left", "operator.take_frame", "operator.let_go"),
-    )
+    assert shown[0][0] == "task = lift"
+    assert shown[0][1][:2] == ("operator.go_left", "operator.take_frame")
+    # letting go is expected with the lift, or with the next instruction if the plan
+    # thanks the operator first
+    assert "operator.let_go" in shown[0][1] + shown[1][1]
     assert ("task = place_bolts", ("operator.place_bolts",)) in shown
     lift = instructions(run.events)[0]
     assert lift.where["operator.at"] == "left"  # where the plan has the person lift

@@ -21,10 +21,9 @@ def describe_search(result: PlanResult) -> str:
     if optimal:
         how = "optimal mode" if stats.backend == "sat" else "BMC"
         return f"{how}, proven shortest, {millis}"
-    if stats.detail:
-        return f"fast mode, {stats.detail}, not proven shortest, {millis}"
     rounds = "round" if stats.horizon == 1 else "rounds"
-    return f"fast mode, {stats.horizon} {rounds}, not proven shortest, {millis}"
+    how = f" by {stats.detail}" if stats.detail else ""
+    return f"fast mode, {stats.horizon} {rounds}{how}, not proven shortest, {millis}"
 
 
 def render_plan(result: PlanResult, goal_text: str, out: Console | None = None) -> None:

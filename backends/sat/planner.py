@@ -3,12 +3,15 @@
 Fast mode searches horizons of parallel rounds as Rintanen, Heljanko and Niemelä (2006)
 recommend (their algorithm B): several horizons at once, each with a share of the effort
 that shrinks geometrically with its length, on one incremental solver whose learnt clauses
-all horizons share; a plan found is linearized. After each pass over the horizons, a greedy
-best-first search over states (`seqplan.heuristic_search`) goes on for as long as the pass
-took: it walks straight to the goal where the delete relaxation tells well how far it is,
-which is where SAT calls grow hard (resources that must wait while one works). Either plan
-is then stripped of the steps it does not need.
-Optimal mode deepens one transition at a time and so proves the plan shortest.
+all horizons share; a plan found is linearized. Before each pass over the horizons, a
+greedy best-first search over states (`seqplan.heuristic_search`) goes on for a slice of
+work that grows with the pass's: it walks straight to the goal where the delete relaxation
+tells well how far it is, which is where SAT calls grow hard (resources that must wait
+while one works). Either plan is then stripped of the steps it does not need.
+Optimal mode deepens one transition at a time and so proves the plan shortest: from the
+LM-cut lower bound (`seqplan.lower_bound`) up to below the length of a plan a short greedy
+search found, if it found one (which is then shortest if every length below it is refuted,
+at once if it is as long as the lower bound).
 
 Every call has a time budget (a timer interrupts the solver; the answer is then `unknown`)
 and may carry a `CancelToken`: cancelled before the call, the answer is `unknown` at once;
@@ -49,10 +52,14 @@ FIRST_BUDGET = 25
 """Conflicts given to the shortest open horizon in the first pass (doubled every pass)."""
 MAX_EFFORT = float(2**31 - 1)
 """Where the doubling stops: a conflict budget the solver takes (a C long) at any bound."""
-EXPANSIONS_PER_CONFLICT = 1.0
-"""The greedy search's slice after a pass: states expanded per conflict the pass gave its
-shortest horizon (an expansion costs about what the pass's conflicts over all its
-horizons do, measured on the bolt cells and the assembly cell)."""
+UPPER_BOUND_EXPANSIONS = 1000
+"""States optimal mode's greedy search for an upper bound may expand."""
+UPPER_BOUND_SHARE = 0.1
+"""Of an optimal-mode call's budget, what that search may take at most."""
+EXPANSIONS_PER_CONFLICT = 2.0
+"""The greedy search's slice before a pass: states expanded per conflict the pass gives its
+shortest horizon (50 in the first slice; chosen on the bolt cells and the assembly cell,
+docs/performance.md)."""
 
 
 class SatPlanner:
@@ -147,7 +154,11 @@ class SatPlanner:
     ) -> PlanResult:
         # no plan is shorter than the relaxation's LM-cut bound: nothing below it is refuted
         shortest = lower_bound(self.system, problem.initial, problem.goal) or 1
-        for k in range(shortest, problem.max_steps + 1):
+        known = self._upper_bound(problem, started, deadline, token)
+        if known is not None and len(known) == shortest:
+            return self._found(problem, known, shortest, started, proven=True)
+        longest = problem.max_steps if known is None else len(known) - 1
+        for k in range(shortest, longest + 1):
             if time.monotonic() >= deadline:  # easy refutations never reach the timer
                 return self._unknown(problem, k, started, token)
             assumptions = self._assumptions(unrolling, problem, k)
@@ -161,7 +172,23 @@ class SatPlanner:
                     (name,) = unrolling.decode_step(true, i)
                     steps.append(PlanStep(name, unrolling.decode_state(true, i + 1)))
                 return self._found(problem, steps, k, started, proven=True)
+        if known is not None:  # every shorter length refuted
+            return self._found(problem, known, len(known), started, proven=True)
         return self._no_plan(problem, problem.max_steps, started, deadline)
+
+    def _upper_bound(
+        self, problem: PlanningProblem, started: float, deadline: float, token: CancelToken
+    ) -> list[PlanStep] | None:
+        """A plan of at most `max_steps` transitions from a short greedy search: optimal
+        mode then refutes only the lengths below it, and none at all where it is as long
+        as the lower bound (on the bolt cells, where SAT at the optimum is the hard call)."""
+        until = min(deadline, started + UPPER_BOUND_SHARE * problem.budget)
+        search = self.state_search.start(problem)
+        found = search.run(until, lambda: token.cancelled, UPPER_BOUND_EXPANSIONS)
+        if found.steps is None:
+            return None
+        steps = drop_unneeded(self.system, problem, found.steps)
+        return steps if len(steps) <= problem.max_steps else None
 
     def _parallel(
         self,
@@ -171,18 +198,14 @@ class SatPlanner:
         deadline: float,
         token: CancelToken,
     ) -> PlanResult:
-        """Algorithm B's passes, each followed by a slice of the greedy search that grows
-        with the pass's effort: whichever suits the problem answers, in a few times its
-        own time. Both budgets count work, not time, so the answer does not depend on the
+        """Algorithm B's passes, each after a slice of the greedy search that grows with
+        the pass's effort: whichever suits the problem answers, in a few times its own
+        time. Both budgets count work, not time, so the answer does not depend on the
         machine's speed."""
         search: StateSearch | None = self.state_search.start(problem)
         lowest = 1  # every shorter horizon is refuted
         effort = float(FIRST_BUDGET)
         while lowest <= problem.max_steps:
-            answer = self._pass(unrolling, problem, lowest, effort, started, deadline, token)
-            if isinstance(answer, PlanResult):
-                return answer
-            lowest = answer
             if search is not None:
                 slice_ = effort * EXPANSIONS_PER_CONFLICT
                 found = search.run(deadline, lambda: token.cancelled, slice_)
@@ -194,6 +217,10 @@ class SatPlanner:
                     search = None
                 if token.cancelled or time.monotonic() >= deadline:
                     return self._unknown(problem, lowest, started, token)
+            answer = self._pass(unrolling, problem, lowest, effort, started, deadline, token)
+            if isinstance(answer, PlanResult):
+                return answer
+            lowest = answer
             effort = min(effort * 2, MAX_EFFORT)
         return self._no_plan(problem, problem.max_steps, started, deadline)
 
@@ -233,7 +260,7 @@ class SatPlanner:
         depth = rounds(dependencies(self.system, [s.transition for s in steps]))
         if depth > problem.max_steps:
             return None
-        detail = f"greedy search, {found.expanded} states expanded"
+        detail = f"greedy search over {found.expanded} states"
         return self._found(problem, steps, depth, started, proven=False, detail=detail)
 
     def _found_rounds(
