@@ -27,8 +27,9 @@ from dataclasses import dataclass
 
 from seqplan.domains import Value
 from seqplan.expr import Expr
+from seqplan.model import TransitionKind
 from seqplan.planning import PlanningProblem, PlanStep
-from seqplan.relaxation import RelaxedTask
+from seqplan.relaxation import RelaxedTask, cheapest
 from seqplan.system import CompiledTransition, State, System, compile_expr
 
 PREFERRED_BONUS = 0.5
@@ -39,9 +40,12 @@ CHECK_EVERY = 16
 Key = tuple[tuple[Value, ...], frozenset[str]]
 """A search node: the state's values in `System.variables` order, and which of the required
 completions have fired on the way."""
-_Entry = tuple[float, int, int, Key, State, "CompiledTransition | None"]
+Link = tuple[Key, CompiledTransition, bool]
+"""How a state was reached: the node before, the step, and whether that node was forbidden."""
+_Entry = tuple[float, int, int, Key, State, "Link | None"]
 """In the queue: estimate, depth (ties go to the shallower), order of arrival, the node, its
-state and the step that reached it (not yet checked against the specifications)."""
+state and how it was reached (the step not yet checked against the specifications and, for
+a controlled one, the forbidden set)."""
 
 
 @dataclass(frozen=True)
@@ -96,10 +100,12 @@ class StateSearch:
         }
         self.candidates = [t for t in self.system.transitions if t.name not in problem.disabled]
         self.names = self.system.variables
-        self.needs = [len(set(a.pre)) for a in self.task.actions]
         start = dict(problem.initial)
         key = self._key(start, frozenset())
-        self.parent: dict[Key, tuple[Key, str, State] | None] = {key: None}
+        self.parent: dict[Key, tuple[Key, str, State] | None] = {}
+        """The states taken from the queue and found allowed, with how they were reached."""
+        self.pushed: dict[Key, bool] = {key: True}
+        """The states put in the queue, and whether one entry needs no forbidden check."""
         self.counter = itertools.count()
         self.queue: list[_Entry] = []
         if goal_facts is not None:  # else the goal holds nowhere: nothing to search
@@ -114,15 +120,17 @@ class StateSearch:
         queue = self.queue
         countdown = CHECK_EVERY
         stop = self.expanded + expansions
+        guarded = self.system.forbidden is not None
         while queue and self.expanded < stop:
             countdown -= 1
             if not countdown:
                 countdown = CHECK_EVERY
                 if cancelled() or time.monotonic() >= until:
                     return SearchResult(None, self.expanded)
-            _, depth, _, key, state, by = heapq.heappop(queue)
-            if by is not None and not self._allowed(by, state):
+            _, depth, _, key, state, link = heapq.heappop(queue)
+            if key in self.parent or (link is not None and not self._allowed(link, state)):
                 continue
+            self.parent[key] = None if link is None else (link[0], link[1].name, state)
             self.expanded += 1
             fired = key[1]
             if self._reached(state, fired):
@@ -131,35 +139,56 @@ class StateSearch:
             estimate, preferred = self._heuristic(state, fired)
             if estimate is None:  # the relaxation cannot reach the goal from here
                 continue
+            forbidden = self._forbidden(state)
             for t, after in self._steps(state):
                 now = fired | {t.name} if t.name in self.required else fired
                 child = self._key(after, now)
-                if child in self.parent:
+                certain = not (guarded and t.kind is TransitionKind.CONTROLLED)
+                if child in self.parent or self.pushed.get(child) in (True, certain):
                     continue
-                self.parent[child] = (key, t.name, after)
+                self.pushed[child] = certain or child in self.pushed
                 bonus = PREFERRED_BONUS if t.name in preferred else 0.0
-                entry = (estimate - bonus, depth + 1, next(self.counter), child, after, t)
+                entry = (
+                    estimate - bonus,
+                    depth + 1,
+                    next(self.counter),
+                    child,
+                    after,
+                    (key, t, forbidden),
+                )
                 heapq.heappush(queue, entry)
         return SearchResult(None, self.expanded, exhausted=not queue)
 
-    def _allowed(self, t: CompiledTransition, after: State) -> bool:
-        """Whether the state `t` led to violates no specification. Checked only when the
-        state is taken from the queue, as most never are: violating one is a property of
-        the state (the state before held them all), so a state another step reaches
-        later would fail it too, and a state seen first this way is rightly never seen
-        again."""
-        return all(check(after) for _, check in self.system.specs_touching(t.transition.writes))
+    def _forbidden(self, state: State) -> bool:
+        check = self.system.forbidden
+        return check is not None and bool(check(state))
+
+    def _allowed(self, link: Link, after: State) -> bool:
+        """Whether the step of `link` may lead to `after`, checked only when the state is
+        taken from the queue, as most never are. Both checks are properties of the state:
+        it violates a specification (the state before held them all), or it is forbidden
+        and the step controlled. So a state first seen by a controlled step, and refused,
+        is still queued again if an uncontrollable step reaches it (`pushed`)."""
+        _, t, before_forbidden = link
+        if not all(check(after) for _, check in self.system.specs_touching(t.transition.writes)):
+            return False
+        if t.kind is not TransitionKind.CONTROLLED or self.system.forbidden is None:
+            return True
+        if before_forbidden:
+            return not self._forbidden(after)
+        near = self.system.forbidden_touching(t.transition.writes)  # the rest stays false
+        return near is None or not near(after)
 
     def _key(self, state: State, fired: frozenset[str]) -> Key:
         return tuple(state[n] for n in self.names), fired
 
     def _path(self, key: Key) -> list[PlanStep]:
         steps: list[PlanStep] = []
-        link = self.parent[key]
-        while link is not None:
-            previous, name, state = link
+        way = self.parent[key]
+        while way is not None:
+            previous, name, state = way
             steps.append(PlanStep(name, state))
-            link = self.parent[previous]
+            way = self.parent[previous]
         return steps[::-1]
 
     def _reached(self, state: State, fired: frozenset[str]) -> bool:
@@ -172,12 +201,12 @@ class StateSearch:
 
     def _steps(self, state: State) -> Iterator[tuple[CompiledTransition, dict[str, Value]]]:
         """The runner's steps from `state` (`seqplan.planning.replay`'s rules), but for the
-        specifications (`_allowed`)."""
+        specifications and the forbidden set (`_allowed`)."""
         system = self.system
         urgent = system.enabled_automatic(state, self.problem.disabled)
         frozen = self.problem.frozen
         for t in urgent or self.candidates:  # urgent: the enabled automatic ones only
-            for after in system.successors(t, state):
+            for after in system.successors(t, state, unforbidden=False):
                 if all(after[name] == state[name] for name in frozen):
                     yield t, after
 
@@ -186,7 +215,11 @@ class StateSearch:
         transitions of its steps that can be taken at once; None where the relaxation
         cannot reach the goal."""
         task = self.task
-        cost, supporter, action_cost = self._h_add(task.facts_of(state))
+        given = task.facts_of(state)  # first: it may add facts
+        found = cheapest(
+            task.size, task.actions, task.costs, task.users, given, sum, self.off_actions
+        )
+        cost, supporter, action_cost = found.fact, found.supporter, found.action
         wanted = list(self.goal_facts)
         if any(cost[f] == math.inf for f in wanted):
             return None, set()
@@ -226,45 +259,3 @@ class StateSearch:
             if not choice & fired
         ]
         return groups
-
-    def _h_add(self, facts: list[int]) -> tuple[list[float], list[int], list[float]]:
-        """h_add of every fact by a generalized Dijkstra, with each fact's cheapest achiever
-        and every action's cost (what a relaxed plan is read from)."""
-        task = self.task
-        actions = task.actions
-        size = task.size
-        cost = [math.inf] * size
-        supporter = [-1] * size
-        action_cost = [math.inf] * len(actions)
-        waiting = list(self.needs)
-        queue: list[tuple[float, int]] = []
-        off = self.off_actions
-
-        def fire(i: int) -> None:
-            if i in off:
-                return
-            reached = task.costs[i] + sum(cost[p] for p in actions[i].pre)
-            action_cost[i] = reached
-            for q in actions[i].add:
-                if reached < cost[q]:
-                    cost[q] = reached
-                    supporter[q] = i
-                    heapq.heappush(queue, (reached, q))
-
-        for f in facts:
-            cost[f] = 0.0
-        queue.extend((0.0, f) for f in sorted(set(facts)))  # sorted: already a heap
-        for i, a in enumerate(actions):
-            if not a.pre:
-                fire(i)
-        settled = [False] * size
-        while queue:
-            _, fact = heapq.heappop(queue)
-            if settled[fact]:
-                continue
-            settled[fact] = True
-            for i in task.users[fact]:
-                waiting[i] -= 1
-                if waiting[i] == 0:
-                    fire(i)
-        return cost, supporter, action_cost

@@ -15,13 +15,12 @@ length (every transition costs 1).
 
 from __future__ import annotations
 
-import heapq
 import math
 from collections.abc import Mapping, Sequence
 
 from seqplan.domains import Value
 from seqplan.expr import Expr
-from seqplan.relaxation import RelaxedAction, RelaxedTask
+from seqplan.relaxation import RelaxedAction, RelaxedTask, cheapest
 from seqplan.system import System
 
 
@@ -60,7 +59,7 @@ def lm_cut(
             users[p].append(i)
     total = 0.0
     while True:
-        h = _hmax(size + 2, start, acts, cost, users)
+        h = cheapest(size + 2, acts, cost, users, (start,), max).fact
         if h[end] == math.inf:
             return None
         if h[end] == 0:
@@ -72,35 +71,6 @@ def lm_cut(
         total += least
         for i in cut:
             cost[i] -= least
-
-
-def _hmax(
-    size: int,
-    start: int,
-    acts: Sequence[RelaxedAction],
-    cost: Sequence[float],
-    users: list[list[int]],
-) -> list[float]:
-    """h^max of every fact from `start` (Dijkstra over the actions' last preconditions)."""
-    h = [math.inf] * size
-    waiting = [len(set(a.pre)) for a in acts]
-    h[start] = 0.0
-    queue = [(0.0, start)]
-    settled = [False] * size
-    while queue:
-        value, fact = heapq.heappop(queue)
-        if settled[fact]:
-            continue
-        settled[fact] = True
-        for i in users[fact]:
-            waiting[i] -= 1
-            if waiting[i] == 0:
-                reached = value + cost[i]  # `fact` is the last (largest) precondition
-                for q in acts[i].add:
-                    if reached < h[q]:
-                        h[q] = reached
-                        heapq.heappush(queue, (reached, q))
-    return h
 
 
 def _goal_zone(

@@ -17,9 +17,10 @@ What is relaxed:
 
 from __future__ import annotations
 
+import heapq
 import itertools
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Collection, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 from seqplan.domains import Domain, Value
@@ -185,3 +186,64 @@ def _conjuncts(expr: Expr) -> list[Expr]:
     if isinstance(expr, Binary) and expr.op == "&&":
         return [*_conjuncts(expr.left), *_conjuncts(expr.right)]
     return [expr]
+
+
+@dataclass(frozen=True)
+class Costs:
+    """What `cheapest` found: each fact's cost, the action that reached it at that cost
+    (-1: none, a fact given), and each action's cost (inf: never applicable)."""
+
+    fact: list[float]
+    supporter: list[int]
+    action: list[float]
+
+
+def cheapest(
+    size: int,
+    actions: Sequence[RelaxedAction],
+    costs: Sequence[float],
+    users: Sequence[Sequence[int]],
+    given: Iterable[int],
+    combine: Callable[[Iterable[float]], float],
+    off: Collection[int] = (),
+) -> Costs:
+    """The cost of reaching each of `size` facts from the `given` ones, an action costing its
+    own cost plus `combine` of its preconditions' (max: h_max, sum: h_add), by a
+    generalized Dijkstra: an action is applied once its last precondition is settled.
+    Actions in `off` are never applied."""
+    fact = [math.inf] * size
+    supporter = [-1] * size
+    action = [math.inf] * len(actions)
+    waiting = [len(set(a.pre)) for a in actions]
+    queue: list[tuple[float, int]] = []
+
+    def apply(i: int) -> None:
+        if i in off:
+            return
+        pre = actions[i].pre
+        reached = costs[i] + (combine(fact[p] for p in pre) if pre else 0.0)
+        action[i] = reached
+        for q in actions[i].add:
+            if reached < fact[q]:
+                fact[q] = reached
+                supporter[q] = i
+                heapq.heappush(queue, (reached, q))
+
+    start = sorted(set(given))
+    for f in start:
+        fact[f] = 0.0
+    queue.extend((0.0, f) for f in start)  # sorted and all equal: already a heap
+    for i, a in enumerate(actions):
+        if not a.pre:
+            apply(i)
+    settled = [False] * size
+    while queue:
+        _, f = heapq.heappop(queue)
+        if settled[f]:
+            continue
+        settled[f] = True
+        for i in users[f]:
+            waiting[i] -= 1
+            if waiting[i] == 0:
+                apply(i)
+    return Costs(fact, supporter, action)

@@ -136,6 +136,7 @@ class System:
         self.specs: tuple[Spec, ...] = model.all_specs
         self._spec_checks = tuple((s, compile_expr(s.predicate)) for s in self.specs)
         self._touching: dict[frozenset[str], tuple[tuple[Spec, Evaluator], ...]] = {}
+        self._forbidden_touching: dict[frozenset[str], Evaluator | None] = {}
 
     @cached_property
     def watched_effects(self) -> tuple[CompiledTransition, ...]:
@@ -184,10 +185,34 @@ class System:
             return ()
         return tuple(variables_of(part) for part in _chain(self.forbidden_beyond_specs, "||"))
 
+    def forbidden_touching(self, written: frozenset[str]) -> Evaluator | None:
+        """The parts of the forbidden set beyond the specifications that a step writing
+        these variables can make true (None: none can). From a state that is not forbidden,
+        a step's successor where every specification holds is forbidden exactly where
+        this holds: the other parts keep their value, false."""
+        if self.forbidden_beyond_specs is None:
+            return None
+        if written not in self._forbidden_touching:
+            parts = [
+                part
+                for part in _chain(self.forbidden_beyond_specs, "||")
+                if variables_of(part) & written
+            ]
+            self._forbidden_touching[written] = compile_expr(_any(parts)) if parts else None
+        return self._forbidden_touching[written]
+
+    @cached_property
+    def forbidden_beyond(self) -> Evaluator | None:
+        """`forbidden_beyond_specs`, compiled."""
+        expr = self.forbidden_beyond_specs
+        return None if expr is None else compile_expr(expr)
+
     def successors(
-        self, transition: CompiledTransition, state: State
+        self, transition: CompiledTransition, state: State, *, unforbidden: bool = True
     ) -> Iterator[dict[str, Value]]:
-        """As `seqplan.semantics.successors`: empty where not enabled."""
+        """As `seqplan.semantics.successors`: empty where not enabled. A controlled step's
+        successors in the forbidden set are left out, unless `unforbidden` is off (for a
+        caller that checks them itself, later)."""
         if not transition.guard(state):
             return
         updates: dict[str, Value] = {}
@@ -196,7 +221,8 @@ class System:
             if not self.domains[target].contains(value):
                 return
             updates[target] = value
-        forbidden = self.forbidden if transition.kind is TransitionKind.CONTROLLED else None
+        controlled = transition.kind is TransitionKind.CONTROLLED
+        forbidden = self.forbidden if controlled and unforbidden else None
         if not transition.free:
             if any(state[k] != v for k, v in updates.items()):
                 after = dict(state)

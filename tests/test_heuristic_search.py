@@ -18,11 +18,12 @@ from hypothesis import HealthCheck, given, settings
 from oracle import shortest_plan
 from planning_models import planning_cases
 
-from seqplan import Model
+from seqplan import Model, ModelBuilder, ModelErrors
 from seqplan.backends.guards import guarded
 from seqplan.backends.sat import SatPlanner
 from seqplan.heuristic_search import CHECK_EVERY, GreedySearch
 from seqplan.planning import Mode, PlanningProblem, PlanStatus, replay, rounds
+from seqplan.query import resolve_predicate
 from seqplan.system import System
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benchmarks"))
@@ -45,7 +46,23 @@ def soon() -> float:
 @CASES
 @given(planning_cases())
 def test_the_search_agrees_with_breadth_first_search(case: tuple[Model, PlanningProblem]) -> None:
+    assert_agrees_with_breadth_first_search(*case)
+
+
+@settings(CASES, max_examples=150)
+@given(planning_cases())
+def test_on_guarded_models_too(case: tuple[Model, PlanningProblem]) -> None:
+    """The forbidden set is checked late, and only its parts a step writes into: a state a
+    controlled step may not enter but an uncontrollable one may must still be reached."""
     model, problem = case
+    try:
+        safe = guarded(model)
+    except ModelErrors:
+        return
+    assert_agrees_with_breadth_first_search(safe, problem)
+
+
+def assert_agrees_with_breadth_first_search(model: Model, problem: PlanningProblem) -> None:
     system = System(model)
     found = GreedySearch(system).search(problem, soon(), never)
     best = shortest_plan(system, replace(problem, max_steps=UNBOUNDED))
@@ -55,6 +72,31 @@ def test_the_search_agrees_with_breadth_first_search(case: tuple[Model, Planning
     assert found.steps is not None, "a plan exists, but the search gave up"
     assert replay(system, problem, found.steps).ok, replay(system, problem, found.steps)
     assert len(found.steps) >= len(best)
+
+
+def test_a_state_refused_to_a_controlled_step_is_still_reached_by_an_effect() -> None:
+    """From e == 0 (itself forbidden: a recovery start), `c` and the effect `f` both lead to
+    e == 1, which is forbidden (`boom` may follow) and so closed to `c` but not to `f`.
+    `c` comes first: the search must not take "seen by `c`" for "seen"."""
+    b = ModelBuilder("refused")
+    m = b.resource("m")
+    m.estimated("e", "0..2", 2)
+    m.measured("bad", bool, False)
+    m.measured("seen", bool, True)
+    m.controlled("c", "e == 0 / e := 1")
+    m.controlled("d", "e == 1 / e := 2")
+    m.effect("f", "e == 0 / e := 1, seen := true", timeout=1.0)  # seen is true already
+    m.effect("boom", "e == 1 && !bad / bad := true", timeout=1.0)
+    m.spec("safe", "!bad")
+    safe = guarded(b.build())
+    system = System(safe)
+    start = {**safe.initial_state(), "m.e": 0}
+    assert system.forbidden is not None and system.forbidden({**start, "m.e": 1})
+    problem = PlanningProblem(start, resolve_predicate(safe, "m.e == 2", "goal"))
+    found = GreedySearch(system).search(problem, soon(), never)
+    assert found.steps is not None
+    assert [s.transition for s in found.steps] == ["m.f", "m.d"]
+    assert replay(system, problem, found.steps).ok
 
 
 @pytest.mark.parametrize(("robots", "bolts"), [(3, 4), (3, 6), (4, 6), (2, 8), (4, 8)])
