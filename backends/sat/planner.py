@@ -56,6 +56,11 @@ UPPER_BOUND_EXPANSIONS = 1000
 """States optimal mode's greedy search for an upper bound may expand."""
 UPPER_BOUND_SHARE = 0.1
 """Of an optimal-mode call's budget, what that search may take at most."""
+GREEDY_STATES = 500
+"""Where fast mode gives up its greedy search: a heuristic that has not led to the goal by
+then is lost on this problem (the bolt cells need at most 100; on the two-station cell,
+whose interlocks the relaxation does not see, an expansion costs milliseconds and SAT
+answers)."""
 EXPANSIONS_PER_CONFLICT = 2.0
 """The greedy search's slice before a pass: states expanded per conflict the pass gives its
 shortest horizon (50 in the first slice; chosen on the bolt cells and the assembly cell,
@@ -207,13 +212,13 @@ class SatPlanner:
         effort = float(FIRST_BUDGET)
         while lowest <= problem.max_steps:
             if search is not None:
-                slice_ = effort * EXPANSIONS_PER_CONFLICT
+                slice_ = min(effort * EXPANSIONS_PER_CONFLICT, GREEDY_STATES - search.expanded)
                 found = search.run(deadline, lambda: token.cancelled, slice_)
                 if found.steps is not None:
                     result = self._found_greedy(problem, found, started)
                     if result is not None:
                         return result
-                if found.steps is not None or found.exhausted:
+                if found.steps is not None or found.exhausted or found.expanded >= GREEDY_STATES:
                     search = None
                 if token.cancelled or time.monotonic() >= deadline:
                     return self._unknown(problem, lowest, started, token)
