@@ -146,7 +146,7 @@ class StateSearch:
                 certain = not (guarded and t.kind is TransitionKind.CONTROLLED)
                 if child in self.parent or self.pushed.get(child) in (True, certain):
                     continue
-                self.pushed[child] = certain or child in self.pushed
+                self.pushed[child] = certain
                 bonus = PREFERRED_BONUS if t.name in preferred else 0.0
                 entry = (
                     estimate - bonus,
