@@ -17,13 +17,15 @@ import threading
 from collections.abc import Callable
 from dataclasses import dataclass
 from enum import Enum
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 from seqplan.errors import SeqplanError
 from seqplan.expr import Expr
 from seqplan.model import Property
-from seqplan.operation_planning import OperationProblem, OperationResult
 from seqplan.planning import Plan, PlanningProblem, PlanResult
+
+if TYPE_CHECKING:  # a `plan` command does not load the operation planner's types
+    from seqplan.operation_planning import OperationProblem, OperationResult
 
 
 class BackendError(SeqplanError):
