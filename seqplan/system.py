@@ -166,7 +166,7 @@ class System:
         found = reads_of(transition)
         if transition.kind is not TransitionKind.CONTROLLED:
             return found
-        near = [v for v in self._forbidden_parts if v & transition.writes]
+        near = [names for _, names in self._forbidden_parts if names & transition.writes]
         return found.union(*near)
 
     @cached_property
@@ -179,33 +179,22 @@ class System:
         return _any([p for p in _chain(self.model.forbidden, "||") if p not in violated])
 
     @cached_property
-    def _forbidden_parts(self) -> tuple[frozenset[str], ...]:
-        """The variables of each disjunct of the forbidden set beyond the specifications."""
+    def _forbidden_parts(self) -> tuple[tuple[Expr, frozenset[str]], ...]:
+        """Each disjunct of the forbidden set beyond the specifications, with its variables."""
         if self.forbidden_beyond_specs is None:
             return ()
-        return tuple(variables_of(part) for part in _chain(self.forbidden_beyond_specs, "||"))
+        parts = _chain(self.forbidden_beyond_specs, "||")
+        return tuple((part, variables_of(part)) for part in parts)
 
     def forbidden_touching(self, written: frozenset[str]) -> Evaluator | None:
         """The parts of the forbidden set beyond the specifications that a step writing
         these variables can make true (None: none can). From a state that is not forbidden,
         a step's successor where every specification holds is forbidden exactly where
         this holds: the other parts keep their value, false."""
-        if self.forbidden_beyond_specs is None:
-            return None
         if written not in self._forbidden_touching:
-            parts = [
-                part
-                for part in _chain(self.forbidden_beyond_specs, "||")
-                if variables_of(part) & written
-            ]
+            parts = [part for part, names in self._forbidden_parts if names & written]
             self._forbidden_touching[written] = compile_expr(_any(parts)) if parts else None
         return self._forbidden_touching[written]
-
-    @cached_property
-    def forbidden_beyond(self) -> Evaluator | None:
-        """`forbidden_beyond_specs`, compiled."""
-        expr = self.forbidden_beyond_specs
-        return None if expr is None else compile_expr(expr)
 
     def successors(
         self, transition: CompiledTransition, state: State, *, unforbidden: bool = True

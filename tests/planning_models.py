@@ -20,9 +20,11 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from functools import reduce
 
+from hypothesis import reject
 from hypothesis import strategies as st
 
-from seqplan import Model, ModelBuilder
+from seqplan import Model, ModelBuilder, ModelErrors
+from seqplan.backends.guards import guarded
 from seqplan.domains import BoolDomain, Domain, EnumDomain, RangeDomain, Value, format_value
 from seqplan.expr import TRUE, Binary, Const, Expr, Not, Var, format_expr, variables_of
 from seqplan.model import TransitionKind, VarKind
@@ -437,3 +439,14 @@ def planning_cases(draw: st.DrawFn) -> tuple[Model, PlanningProblem]:
         max_steps=MAX_STEPS,
     )
     return model, problem
+
+
+@st.composite
+def guarded_planning_cases(draw: st.DrawFn) -> tuple[Model, PlanningProblem]:
+    """`planning_cases` on the model with its extracted guards; a model guard extraction
+    refuses (its initial state forbidden, say) is drawn again."""
+    model, problem = draw(planning_cases())
+    try:
+        return guarded(model), problem
+    except ModelErrors:
+        reject()

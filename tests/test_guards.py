@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, given, settings
-from planning_models import planning_cases
+from planning_models import guarded_planning_cases, planning_cases
 from test_planner_oracle import assert_agrees_with_breadth_first_search
 
 from seqplan import Model, ModelBuilder, ModelErrors, dump_model, load_model
@@ -157,18 +157,13 @@ def assert_maximally_permissive(model: Model) -> None:
 @settings(
     max_examples=120, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
 )
-@given(planning_cases())
+@given(guarded_planning_cases())
 def test_guarded_planning_agrees_with_breadth_first_search_on_the_guarded_system(
     case: tuple[Model, PlanningProblem],
 ) -> None:
     """The SAT planner states the forbidden set per state (less the specifications) where
     `System` checks each controlled successor: the same plans, from forbidden starts too."""
-    model, problem = case
-    try:
-        safe = guarded(model)
-    except ModelErrors:
-        return
-    assert_agrees_with_breadth_first_search(safe, problem)
+    assert_agrees_with_breadth_first_search(*case)
 
 
 def grouped_cell(seed: int) -> Model:

@@ -16,9 +16,9 @@ from pathlib import Path
 import pytest
 from hypothesis import HealthCheck, given, settings
 from oracle import shortest_plan
-from planning_models import planning_cases
+from planning_models import guarded_planning_cases, planning_cases
 
-from seqplan import Model, ModelBuilder, ModelErrors
+from seqplan import Model, ModelBuilder
 from seqplan.backends.guards import guarded
 from seqplan.backends.sat import SatPlanner
 from seqplan.heuristic_search import CHECK_EVERY, GreedySearch
@@ -50,16 +50,11 @@ def test_the_search_agrees_with_breadth_first_search(case: tuple[Model, Planning
 
 
 @settings(CASES, max_examples=150)
-@given(planning_cases())
+@given(guarded_planning_cases())
 def test_on_guarded_models_too(case: tuple[Model, PlanningProblem]) -> None:
     """The forbidden set is checked late, and only its parts a step writes into: a state a
     controlled step may not enter but an uncontrollable one may must still be reached."""
-    model, problem = case
-    try:
-        safe = guarded(model)
-    except ModelErrors:
-        return
-    assert_agrees_with_breadth_first_search(safe, problem)
+    assert_agrees_with_breadth_first_search(*case)
 
 
 def assert_agrees_with_breadth_first_search(model: Model, problem: PlanningProblem) -> None:

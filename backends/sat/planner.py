@@ -22,6 +22,7 @@ token belongs to that call only, so a late cancel never reaches the next one.
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 
 from seqplan import no_plan
 from seqplan.backends.sat.encoding import Unrolling
@@ -262,11 +263,13 @@ class SatPlanner:
         """The greedy search's plan, shortened; None if its rounds exceed the bound."""
         assert found.steps is not None
         steps = drop_unneeded(self.system, problem, found.steps)
-        depth = rounds(dependencies(self.system, [s.transition for s in steps]))
+        detail = f"greedy search over {found.expanded} states"
+        result = self._found(problem, steps, 0, started, proven=False, detail=detail)
+        assert result.plan is not None
+        depth = rounds(result.plan.depends_on)  # its horizon: the rounds it takes
         if depth > problem.max_steps:
             return None
-        detail = f"greedy search over {found.expanded} states"
-        return self._found(problem, steps, depth, started, proven=False, detail=detail)
+        return replace(result, stats=replace(result.stats, horizon=depth))
 
     def _found_rounds(
         self, unrolling: Unrolling, problem: PlanningProblem, n: int, started: float
