@@ -24,10 +24,12 @@ from seqplan.relaxation import RelaxedAction, RelaxedTask, cheapest
 from seqplan.system import System
 
 
-def lower_bound(system: System, initial: Mapping[str, Value], goal: Expr) -> int | None:
+def lower_bound(
+    system: System, initial: Mapping[str, Value], goal: Expr, task: RelaxedTask | None = None
+) -> int | None:
     """At most the length of every plan from `initial` to `goal` (None: the relaxation
-    cannot reach the goal, so no plan can)."""
-    task = RelaxedTask(system)
+    cannot reach the goal, so no plan can). `task`: the system's relaxation, if built."""
+    task = task or RelaxedTask(system)
     goal_facts = task.condition(goal)
     if goal_facts is None:
         return None

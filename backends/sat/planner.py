@@ -159,7 +159,8 @@ class SatPlanner:
         token: CancelToken,
     ) -> PlanResult:
         # no plan is shorter than the relaxation's LM-cut bound: nothing below it is refuted
-        shortest = lower_bound(self.system, problem.initial, problem.goal) or 1
+        task = self.state_search.task  # the relaxation the greedy search uses too
+        shortest = lower_bound(self.system, problem.initial, problem.goal, task) or 1
         known = self._upper_bound(problem, started, deadline, token)
         if known is not None and len(known) == shortest:
             return self._found(problem, known, shortest, started, proven=True)
