@@ -28,13 +28,13 @@ STAMP := $(VENV)/.installed-$(SRC_HASH)
 NUSMV_HASH := $(shell sha256sum scripts/install_nusmv.sh | cut -c1-16)
 NUSMV_STAMP := $(VENV)/.nusmv-$(NUSMV_HASH)
 
-.PHONY: setup test lint typecheck demo clean nusmv fuzz
+.PHONY: setup test lint typecheck demo clean nusmv fuzz mosquitto
 
 # Byte-code for the project's own modules, beside the editable install's links (pip compiles
 # the dependencies' at install time): where PYTHONDONTWRITEBYTECODE is set, as on these
 # machines, every command would otherwise compile them anew, 0.1-0.15 s of each start-up.
 # Incremental: only changed files are compiled again.
-setup: $(NUSMV_STAMP) $(STAMP)
+setup: $(NUSMV_STAMP) $(STAMP) mosquitto
 	$(BIN)/python -m compileall -q -j 0 build/__editable__.*/seqplan
 
 $(BIN)/python:
@@ -56,6 +56,12 @@ $(STAMP): | $(BIN)/python $(NUSMV_STAMP)
 	rm -f $(VENV)/.installed-*
 	$(BIN)/python -m pip install -q -e '.[dev]' --config-settings editable_mode=strict
 	touch $@
+
+# Mosquitto, the MQTT broker the network tests start on loopback (Debian's package).
+mosquitto:
+	@command -v mosquitto >/dev/null || test -x /usr/sbin/mosquitto || { \
+		echo "installing Mosquitto (Debian's package) for the MQTT tests"; \
+		apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq mosquitto >/dev/null; }
 
 lint: setup
 	$(BIN)/ruff check .

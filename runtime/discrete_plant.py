@@ -387,6 +387,11 @@ class DiscretePlant:
             self._controller_lost()
         self._heartbeat = self._loop.call_later(timeout / 5, self._heartbeat_loop)
 
+    def controller_gone(self) -> None:
+        """The controller said it left, or its will said it was lost (over a network): its
+        controller-lost values now, not only after the availability timeout."""
+        self._controller_lost()
+
     def _controller_lost(self) -> None:
         self._lost_applied = True
         changed = False

@@ -331,9 +331,8 @@ class Engine:
         return change
 
     def now(self) -> float:
-        """Seconds since the engine started, on the loop's clock."""
-        loop = self._loop or asyncio.get_running_loop()
-        return loop.time() - self._t0
+        """Seconds since the engine started, on the loop's clock (0 before it runs)."""
+        return self._time_or_zero()
 
     def start_intention(self, name: str) -> IntentionRun:
         """A new instance of the intention, `waiting` until its precondition holds and no

@@ -576,6 +576,16 @@ PLANT_OPTION = click.option(
     help="What the engine drives: the discrete plant runs any model without physics; "
     "plant2d is the 2D physics cell of the model's layout.",
 )
+RUN_PLANT_OPTION = click.option(
+    "--plant",
+    default="discrete",
+    show_default=True,
+    metavar="discrete|plant2d|mqtt://HOST[:PORT]/CELL",
+    help="What the engine drives: the discrete plant runs any model without physics; "
+    "plant2d is the 2D physics cell of the model's layout; an MQTT address (mqtts:// for "
+    "TLS, ?ca=FILE&cert=FILE&key=FILE) drives devices on that broker, such as "
+    "`seqplan serve-plant`. The password may come from $SEQPLAN_MQTT_PASSWORD.",
+)
 LAYOUT_OPTION = click.option(
     "--layout",
     type=click.Path(dir_okay=False),
@@ -603,7 +613,13 @@ NO_JOURNAL_OPTION = click.option("--no-journal", is_flag=True, help="Do not jour
 
 @cli.command()
 @click.argument("model", type=click.Path(dir_okay=False), required=False)
-@PLANT_OPTION
+@RUN_PLANT_OPTION
+@click.option(
+    "--operators",
+    metavar="USER,…",
+    default="",
+    help="On the network: the users whose commands (on commands/USER) the engine carries out.",
+)
 @LAYOUT_OPTION
 @click.option(
     "--snapshot",
@@ -679,6 +695,7 @@ NO_JOURNAL_OPTION = click.option("--no-journal", is_flag=True, help="Do not jour
 def run(
     model: str | None,
     plant: str,
+    operators: str,
     layout: str | None,
     snapshot: str | None,
     record: str | None,
@@ -731,6 +748,7 @@ def run(
         resume=resume,
         watch=watch,
         plant=plant,
+        operators=tuple(u for u in (x.strip() for x in operators.split(",")) if u),
         layout=layout,
         snapshot=snapshot,
         record=record,
@@ -757,6 +775,50 @@ def journal(file: str, kinds: tuple[str, ...], since: str | None, as_json: bool)
 
     start = None if since is None else _duration(since, "--since")
     journal_report(file, kinds, start, as_json, sys.stdout)
+
+
+@cli.command("serve-plant")
+@click.argument("model", type=click.Path(dir_okay=False))
+@click.option(
+    "--mqtt",
+    "address",
+    required=True,
+    metavar="mqtt://HOST[:PORT]/CELL",
+    help="The broker to serve the devices on (mqtts:// for TLS, ?ca=FILE&cert=FILE&key=FILE; "
+    "the password may come from $SEQPLAN_MQTT_PASSWORD).",
+)
+@PLANT_OPTION
+@LAYOUT_OPTION
+@FAULTS_OPTION
+@SEED_OPTION
+@click.option("--speed", type=SPEED, default=None, help="Run the plant's clock this much faster.")
+@click.option("--until", "until", metavar="DURATION", help="Stop after this long (like 10m).")
+@reports_bad_input
+def serve_plant(
+    model: str,
+    address: str,
+    plant: str,
+    layout: str | None,
+    faults: str | None,
+    seed: int,
+    speed: float | None,
+    until: str | None,
+) -> None:
+    """Serve a simulated cell's devices on a broker, for `seqplan run --plant mqtt://…`."""
+    from seqplan.runtime.network.mqtt_session import parse_endpoint
+    from seqplan.tui.serve import ServeOptions, serve_plant
+
+    _refuse_clashes(plant, layout, None, False)
+    options = ServeOptions(
+        endpoint=parse_endpoint(address, "--mqtt"),
+        plant=plant,
+        layout=layout,
+        faults=faults,
+        seed=seed,
+        speed=1.0 if speed is None else speed,
+        until=None if until is None else _duration(until, "--until", longest=LONGEST),
+    )
+    sys.exit(serve_plant(load_model(Path(model)), options))
 
 
 # `seqplan dashboard` ----------------------------------------------------------------------

@@ -44,6 +44,9 @@ from seqplan.runtime.engine import Engine, Summary
 from seqplan.runtime.event_log import EventLogger
 from seqplan.runtime.faults import FaultScript, load_faults
 from seqplan.runtime.journal import Journal, JournalError, JournalReader, Memory
+from seqplan.runtime.network.mqtt_driver import MqttDriver
+from seqplan.runtime.network.mqtt_gateway import MqttGateway
+from seqplan.runtime.network.mqtt_session import MqttEndpoint, parse_endpoint
 from seqplan.tui.signals import STOP_SIGNALS, catchable, stop_reason
 from seqplan.tui.watch import ModelWatcher
 
@@ -72,7 +75,10 @@ class RunOptions:
     watch: bool = False
     """Run the model file's changes as they are saved (`tui.watch`)."""
     plant: str = "discrete"
-    """`discrete` (any model, no physics) or `plant2d` (the physics cell of a layout)."""
+    """`discrete` (any model, no physics), `plant2d` (the physics cell of a layout), or a
+    broker's address (`mqtt://HOST[:PORT]/CELL`, `mqtts://…`): devices on the network."""
+    operators: tuple[str, ...] = ()
+    """On the network: the users whose commands the engine carries out."""
     layout: str | None = None
     """plant2d's layout file; None: the model's, `MODEL.plant2d.yaml`."""
     snapshot: str | None = None
@@ -93,6 +99,8 @@ class Prepared:
     layout: Layout | None = None
     """plant2d's layout (read against the model)."""
     plant_faults: PlantFaultScript | None = None
+    endpoint: MqttEndpoint | None = None
+    """The broker of a cell on the network."""
 
 
 def prepare(model: Model, options: RunOptions) -> Prepared:
@@ -120,6 +128,27 @@ def prepare(model: Model, options: RunOptions) -> Prepared:
     if not names and options.resume is None:
         names = [i.name for i in model.intentions if i.start]
     layout = plant_faults = None
+    endpoint = network_endpoint(options.plant)
+    if endpoint is not None:
+        for flag, local in (
+            ("--virtual", options.virtual),
+            ("--watch", options.watch),
+            ("--faults", options.faults is not None),
+            ("--snapshot", options.snapshot is not None),
+            ("--record", options.record is not None),
+        ):
+            if local:
+                raise ModelErrors.single(
+                    f"{flag} is for a plant in this process; with devices on the network give "
+                    "faults and pictures to `seqplan serve-plant`, and run in real time",
+                    Location(flag),
+                )
+    elif options.operators:
+        raise ModelErrors.single(
+            "--operators names who may command the cell over the network: it needs --plant "
+            "mqtt://HOST/CELL",
+            Location("--operators"),
+        )
     if options.plant == "plant2d":
         layout = load_layout(layout_path(model, options), model)
         plant_faults = (
@@ -152,6 +181,12 @@ def prepare(model: Model, options: RunOptions) -> Prepared:
     commands = (
         CommandScript() if options.commands is None else load_commands(options.commands, model)
     )
+    if endpoint is None and options.plant not in ("discrete", "plant2d"):
+        raise ModelErrors.single(
+            f"unknown plant '{options.plant}': discrete, plant2d, or a broker's address "
+            "mqtt://HOST[:PORT]/CELL (mqtts:// for TLS)",
+            Location("--plant", None, None, options.plant, 1, max(1, len(options.plant))),
+        )
     if not names and options.resume is None and not commands.starts_intentions:
         hint = (
             f"name one with --intent NAME ({listing}), give --goal EXPR, or start one from "
@@ -163,7 +198,44 @@ def prepare(model: Model, options: RunOptions) -> Prepared:
             f"nothing to run: no intention of the model has `start: true`; {hint}",
             Location(model.source or f"model {model.name}"),
         )
-    return Prepared(with_guards(model), names, script, commands, layout, plant_faults)
+    return Prepared(with_guards(model), names, script, commands, layout, plant_faults, endpoint)
+
+
+def network_endpoint(plant: str) -> MqttEndpoint | None:
+    """The broker `--plant` names (`mqtt://…`, `mqtts://…`, or either after `mqtt:`), or
+    None for a plant in this process."""
+    address = plant.removeprefix("mqtt:") if plant.startswith("mqtt:mqtt") else plant
+    if not address.startswith(("mqtt://", "mqtts://")):
+        return None
+    return parse_endpoint(address, "--plant")
+
+
+def build_network_engine(
+    model: Model,
+    names: Sequence[str],
+    endpoint: MqttEndpoint,
+    *,
+    operators: Sequence[str] = (),
+    journal: Journal | None = None,
+    memory: Memory | None = None,
+) -> tuple[Engine, MqttDriver, MqttGateway]:
+    """An engine on the SAT planners driving devices on a broker, with its state, events
+    and operators' commands on the same broker; resumed from `memory` (the devices are
+    where they are), then the intentions `names` started."""
+    driver = MqttDriver(model, endpoint)
+    engine = Engine(
+        model,
+        transition_planner=SatPlanner,
+        operation_planner=SatOperationPlanner,
+        drivers=[driver],
+        journal=journal,
+    )
+    if memory is not None:
+        engine.restore(memory)
+    gateway = MqttGateway(engine, endpoint, operators=operators)
+    for name in names:
+        engine.start_intention(name)
+    return engine, driver, gateway
 
 
 def layout_path(model: Model, options: RunOptions) -> str:
@@ -250,8 +322,18 @@ def run_model(model: Model, options: RunOptions, out: IO[str] | None = None) -> 
         log = _open_log(options.log)
         memory = None if options.resume is None else read_journal(options.resume).memory()
         journal = open_journal(model, options)
-        plant: DiscretePlant | Plant2D
-        if prepared.layout is not None:
+        plant: DiscretePlant | Plant2D | MqttDriver
+        gateway: MqttGateway | None = None
+        if prepared.endpoint is not None:
+            engine, plant, gateway = build_network_engine(
+                prepared.model,
+                prepared.intents,
+                prepared.endpoint,
+                operators=options.operators,
+                journal=journal,
+                memory=memory,
+            )
+        elif prepared.layout is not None:
             engine, plant = build_plant2d_engine(
                 prepared.model,
                 prepared.intents,
@@ -304,7 +386,7 @@ def run_model(model: Model, options: RunOptions, out: IO[str] | None = None) -> 
         for signum in STOP_SIGNALS:
             if catchable(signum):
                 loop.add_signal_handler(signum, stop(signum))
-        summary = runner.run(engine.run(until=options.until))
+        summary = runner.run(_run_engine(engine, gateway, options.until))
     printer.summary(summary)
     if isinstance(plant, Plant2D):
         try:
@@ -319,6 +401,17 @@ def run_model(model: Model, options: RunOptions, out: IO[str] | None = None) -> 
         _discard(stream)
         return EXIT_OUTPUT_CLOSED
     return 0 if summary.ok else 1
+
+
+async def _run_engine(engine: Engine, gateway: MqttGateway | None, until: float | None) -> Summary:
+    """The run, with the engine on the broker while it lasts (its last state included)."""
+    if gateway is None:
+        return await engine.run(until=until)
+    gateway.start()
+    try:
+        return await engine.run(until=until)
+    finally:
+        await gateway.stop()
 
 
 def journals_folder() -> Path:

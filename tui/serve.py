@@ -1,0 +1,107 @@
+"""`seqplan serve-plant`: a simulated cell as the devices' side of a network, so a controller
+elsewhere (`seqplan run MODEL --plant mqtt://…`) commissions it over the real protocol.
+
+The plant (discrete or plant2d) runs on this process's clock and follows the engine through
+the engine's own state and event topics, as it follows a local engine. It runs until
+Ctrl-C (or SIGTERM, SIGHUP) or `--until`; one line per change of the controller's status.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import sys
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import IO
+
+from seqplan.model import Model
+from seqplan.runtime.clock import scaled_event_loop
+from seqplan.runtime.discrete_plant import DiscretePlant
+from seqplan.runtime.drivers import Driver
+from seqplan.runtime.faults import FaultScript, load_faults
+from seqplan.runtime.network.mqtt_devices import MqttDevices
+from seqplan.runtime.network.mqtt_session import MqttEndpoint
+from seqplan.tui.signals import STOP_SIGNALS, catchable
+
+EXIT_INTERRUPTED = 130
+
+
+@dataclass(frozen=True)
+class ServeOptions:
+    endpoint: MqttEndpoint
+    plant: str = "discrete"
+    layout: str | None = None
+    faults: str | None = None
+    seed: int = 0
+    speed: float = 1.0
+    until: float | None = None
+
+
+def build_devices(model: Model, options: ServeOptions) -> tuple[MqttDevices, object]:
+    """The plant and the bridge that serves its drivers on the broker; bad input (a fault
+    script, a layout) is `ModelErrors` before anything connects."""
+    drivers: list[Driver]
+    plant: object
+    if options.plant == "plant2d":
+        from seqplan.plant2d.drivers import Plant2D
+        from seqplan.plant2d.faults import PlantFaultScript, load_plant_faults
+        from seqplan.plant2d.layout import load_layout
+        from seqplan.tui.run import RunOptions, layout_path
+
+        layout = load_layout(layout_path(model, RunOptions(layout=options.layout)), model)
+        script = (
+            PlantFaultScript()
+            if options.faults is None
+            else load_plant_faults(options.faults, model, layout)
+        )
+        world = Plant2D(model, layout, script, seed=options.seed)
+        drivers, plant = list(world.drivers), world
+    else:
+        faults = FaultScript() if options.faults is None else load_faults(options.faults, model)
+        discrete = DiscretePlant(model, faults, seed=options.seed)
+        drivers, plant = [discrete], discrete
+    devices = MqttDevices(model, drivers, options.endpoint)
+    follow = getattr(plant, "follow", None)
+    if follow is not None:
+        devices.listen(follow(devices.memory))
+    return devices, plant
+
+
+def serve_plant(model: Model, options: ServeOptions, out: IO[str] | None = None) -> int:
+    """Serve until stopped; the exit code (0 at `--until`, 128 + the signal otherwise)."""
+    stream = out or sys.stdout
+    devices, _plant = build_devices(model, options)
+    loop = scaled_event_loop(options.speed)
+    received: list[int] = []
+    stop = asyncio.Event()
+
+    def on_signal(signum: int) -> Callable[[], None]:
+        def handler() -> None:
+            received.append(signum)
+            stop.set()
+
+        return handler
+
+    async def serve() -> None:
+        resources = ", ".join(d for driver in devices.drivers for d in driver.resources)
+        stream.write(f"serving {model.name} ({resources}) on {options.endpoint}\n")
+        stream.flush()
+        started = loop.time()
+
+        def show_status(status: str) -> None:
+            stream.write(f"{loop.time() - started:9.2f} s  controller {status}\n")
+            stream.flush()
+
+        devices.on_status = show_status
+        await devices.start()
+        if options.until is not None:
+            loop.call_later(options.until, stop.set)
+        await stop.wait()
+        await devices.stop()
+
+    with asyncio.Runner(loop_factory=lambda: loop) as runner:
+        for signum in STOP_SIGNALS:
+            if catchable(signum):
+                loop.add_signal_handler(signum, on_signal(signum))
+        runner.run(serve())
+    return 128 + received[0] if received else 0
