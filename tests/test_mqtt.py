@@ -50,11 +50,13 @@ def _restart_when_lifting(cell: Cell) -> None:
 
 
 def test_a_broker_killed_and_restarted_mid_assembly_is_survived(broker: Broker) -> None:
-    lifting = lambda e: (
-        isinstance(e, ev.OperationChanged)
-        and e.operation == "lift_frame"
-        and e.after == "executing"
-    )
+    def lifting(e: ev.Event) -> bool:
+        return (
+            isinstance(e, ev.OperationChanged)
+            and e.operation == "lift_frame"
+            and e.after == "executing"
+        )
+
     run = run_over_mqtt(load_model(ASSEMBLY), broker, when=[(lifting, _restart_when_lifting)])
     assert run.summary.ok, run.summary
     assert run.driver.session.connections >= 2 and run.devices.session.connections >= 2
