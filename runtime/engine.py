@@ -390,6 +390,19 @@ class Engine:
             Action.ACK: self._ack,
         }
         answer = handlers[command.action](command)
+        self._answer(command, answer)
+        if answer.accepted:
+            self._wakeup()
+        return answer
+
+    def refuse(self, command: Command, reason: str) -> Answer:
+        """A command refused before it reached the engine (a user without command rights,
+        over the network): published and journaled like every other answer."""
+        answer = refused(reason)
+        self._answer(command, answer)
+        return answer
+
+    def _answer(self, command: Command, answer: Answer) -> None:
         self._publish(
             ev.CommandAnswered,
             command=command.action.value,
@@ -401,9 +414,6 @@ class Engine:
             refusal=answer.refusal,
         )
         self._commit()
-        if answer.accepted:
-            self._wakeup()
-        return answer
 
     def drivers_changed(self) -> None:
         """The drivers serve other resources now (after a model change): goal values go by

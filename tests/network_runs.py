@@ -10,7 +10,7 @@ seconds; what it waits for, it waits for as events, never by sleeping.
 from __future__ import annotations
 
 import asyncio
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Coroutine, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 
 from mosquitto import PASSWORD, Broker
@@ -71,6 +71,11 @@ class Cell:
     devices: MqttDevices
     plant: DiscretePlant
     broker: Broker
+    tasks: list[asyncio.Task[None]] = field(default_factory=list)
+
+    def background(self, work: Coroutine[object, object, None]) -> None:
+        """Run `work` beside the engine (a test's client), kept until the run ends."""
+        self.tasks.append(asyncio.get_running_loop().create_task(work))
 
 
 def run_over_mqtt(

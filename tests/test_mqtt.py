@@ -4,9 +4,8 @@ duplicated and reordered messages, writers the ACL refuses, operators' commands.
 
 from __future__ import annotations
 
-import asyncio
 import json
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 
 import aiomqtt
@@ -145,7 +144,7 @@ def test_duplicated_and_reordered_readings_are_applied_once_and_in_order(broker:
     ]
 
     def inject(cell: Cell) -> None:
-        asyncio.get_running_loop().create_task(_publish(cell.broker, "plant", stale))
+        cell.background(_publish(cell.broker, "plant", stale))
 
     run = run_over_mqtt(load_model(ROBOT_CELL), broker, actions=[(1.0, inject)])
     assert run.driver.sequencer.dropped >= len(stale)
@@ -164,7 +163,7 @@ def test_a_device_writing_another_resources_reading_is_refused_by_the_broker(
     forged = [(topic, json.dumps({"value": True, "session": 2**62, "seq": 1}).encode())]
 
     def inject(cell: Cell) -> None:
-        asyncio.get_running_loop().create_task(_publish(cell.broker, "robot", forged))
+        cell.background(_publish(cell.broker, "robot", forged))
 
     since = len(broker.log)
     run = run_over_mqtt(load_model(ROBOT_CELL), broker, actions=[(0.5, inject)])
@@ -180,8 +179,90 @@ def test_a_reading_on_a_topic_that_is_not_a_measured_variable_is_refused_and_log
     bad = [(topic, json.dumps({"value": True, "session": 2**62, "seq": 1}).encode())]
 
     def inject(cell: Cell) -> None:
-        asyncio.get_running_loop().create_task(_publish(cell.broker, "plant", bad))
+        cell.background(_publish(cell.broker, "plant", bad))
 
     run = run_over_mqtt(load_model(ROBOT_CELL), broker, actions=[(0.5, inject)])
     assert any("conveyor/measured/motor" in r for r in run.driver.refused)
+    assert run.summary.ok and not run.violations
+
+
+async def _operator(
+    broker: Broker,
+    user: str,
+    commands: Sequence[tuple[str, Mapping[str, object]]],
+    answers: list[dict[str, object]],
+) -> None:
+    """An operator's client: sends each (topic, command) and collects the answers on its
+    own answer topic until there is one per command sent on it."""
+    e = endpoint(broker, user)
+    topics = Topics("cell")
+    expected = sum(1 for topic, _ in commands if topic == topics.command(user))
+    async with aiomqtt.Client(
+        e.host,
+        e.port,
+        username=user,
+        password=PASSWORD,
+        tls_params=aiomqtt.TLSParameters(ca_certs=e.ca),
+        protocol=aiomqtt.ProtocolVersion.V5,
+    ) as client:
+        await client.subscribe(topics.answer(user), qos=1)
+        for topic, command in commands:
+            await client.publish(topic, json.dumps(command).encode(), qos=1)
+        async for message in client.messages:
+            answers.append(json.loads(bytes(message.payload)))
+            if len(answers) >= expected:
+                return
+
+
+def test_operators_command_the_cell_over_mqtt_once_each_and_only_with_rights(
+    broker: Broker,
+) -> None:
+    """anna holds pick (the command arrives twice: it is carried out once and answered
+    twice), bob has no command rights, and anna cannot write bob's command topic (the ACL);
+    anna releases pick later and the run finishes."""
+    topics = Topics("cell")
+    hold = {"id": "1", "command": "hold", "target": "pick", "why": "inspect the gripper"}
+    release = {"id": "2", "command": "release", "target": "pick"}
+    anna: list[dict[str, object]] = []
+    bob: list[dict[str, object]] = []
+
+    def commands(cell: Cell) -> None:
+        cell.background(
+            _operator(
+                cell.broker,
+                "anna",
+                [
+                    (topics.command("anna"), hold),
+                    (topics.command("anna"), hold),
+                    (topics.command("bob"), {"id": "9", "command": "pause", "target": "cell"}),
+                ],
+                anna,
+            )
+        )
+        cell.background(_operator(cell.broker, "bob", [(topics.command("bob"), hold)], bob))
+
+    def release_later(cell: Cell) -> None:
+        cell.background(_operator(cell.broker, "anna", [(topics.command("anna"), release)], []))
+
+    since = len(broker.log)
+    run = run_over_mqtt(
+        load_model(ROBOT_CELL), broker, actions=[(0.5, commands), (8.0, release_later)]
+    )
+    answered = [
+        (e.command, e.by, e.accepted)
+        for e in run.of(ev.CommandAnswered)
+        if isinstance(e, ev.CommandAnswered)
+    ]
+    assert answered.count(("hold", "anna", True)) == 1
+    assert ("hold", "bob", False) in answered and ("release", "anna", True) in answered
+    assert not any(c == "pause" for c, _, _ in answered)
+    assert [a["id"] for a in anna] == ["1", "1"] and all(a["accepted"] for a in anna)
+    assert bob and not bob[0]["accepted"] and "no command rights" in str(bob[0]["refusal"])
+    assert "seqplan/cell/commands/bob" in broker.wait_for("Denied PUBLISH", 5.0, since=since)
+    picked = [
+        e.at
+        for e in run.of(ev.OperationChanged)
+        if isinstance(e, ev.OperationChanged) and e.operation == "pick" and e.after == "executing"
+    ]
+    assert picked and picked[0] >= 8.0  # held until anna released it (it is ready at 5 s)
     assert run.summary.ok and not run.violations

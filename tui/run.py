@@ -367,7 +367,7 @@ def run_model(model: Model, options: RunOptions, out: IO[str] | None = None) -> 
     except KeyboardInterrupt:  # Ctrl-C before anything ran: nothing to bring to rest
         print("interrupted before the run started", file=sys.stderr)
         return EXIT_INTERRUPTED
-    _configure_logging(options.log, log)
+    configure_logging(options.log, log)
     engine.bus.listen(EventLogger())
     kind = JsonPrinter if options.as_json else LinePrinter
     printer = kind(stream, lambda: engine.request_stop("the output was closed"))
@@ -511,7 +511,7 @@ def _open_log(path: str | None) -> TextIO | None:
         ) from None
 
 
-def _configure_logging(path: str | None, handle: TextIO | None = None) -> None:
+def configure_logging(path: str | None, handle: TextIO | None = None) -> None:
     """JSON lines to `handle` (the file `path`; `-`: readable lines on standard error);
     otherwise only errors, on standard error."""
     import logging

@@ -21,6 +21,7 @@ from seqplan.runtime.drivers import Driver
 from seqplan.runtime.faults import FaultScript, load_faults
 from seqplan.runtime.network.mqtt_devices import MqttDevices
 from seqplan.runtime.network.mqtt_session import MqttEndpoint
+from seqplan.tui.run import RunOptions, configure_logging, layout_path
 from seqplan.tui.signals import STOP_SIGNALS, catchable
 
 EXIT_INTERRUPTED = 130
@@ -46,7 +47,6 @@ def build_devices(model: Model, options: ServeOptions) -> tuple[MqttDevices, obj
         from seqplan.plant2d.drivers import Plant2D
         from seqplan.plant2d.faults import PlantFaultScript, load_plant_faults
         from seqplan.plant2d.layout import load_layout
-        from seqplan.tui.run import RunOptions, layout_path
 
         layout = load_layout(layout_path(model, RunOptions(layout=options.layout)), model)
         script = (
@@ -71,6 +71,7 @@ def serve_plant(model: Model, options: ServeOptions, out: IO[str] | None = None)
     """Serve until stopped; the exit code (0 at `--until`, 128 + the signal otherwise)."""
     stream = out or sys.stdout
     devices, _plant = build_devices(model, options)
+    configure_logging(None)  # errors only, on standard error
     loop = scaled_event_loop(options.speed)
     received: list[int] = []
     stop = asyncio.Event()

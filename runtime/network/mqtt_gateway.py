@@ -128,9 +128,6 @@ class MqttGateway:
         self._answer(user, reply)
 
     def _carry_out(self, user: str, data: dict[str, Any]) -> Answer:
-        if user not in self.operators:
-            log.warning("mqtt_command_refused", user=user, why="no command rights")
-            return refused(f"{user} has no command rights on this cell (the engine's --operators)")
         try:
             action = Action(str(data.get("command", "")))
         except ValueError:
@@ -146,6 +143,11 @@ class MqttGateway:
             by=user,
             why=str(data.get("why", "")),
         )
+        if user not in self.operators:
+            log.warning("mqtt_command_refused", user=user, why="no command rights")
+            return self.engine.refuse(
+                command, f"{user} has no command rights on this cell (the engine's --operators)"
+            )
         return self.engine.command(command)
 
     def _answer(self, user: str, reply: dict[str, Any]) -> None:

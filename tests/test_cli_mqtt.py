@@ -1,0 +1,128 @@
+"""`seqplan serve-plant` and `seqplan run --plant mqtts://…` as two processes, as a user
+commissions a cell over the network, against a real Mosquitto with TLS and ACLs; and the
+network options' bad input."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+from console import ROOT, SEQPLAN, seqplan
+from mosquitto import Broker
+
+ASSEMBLY = "examples/assembly_cell.yaml"
+
+
+@pytest.fixture
+def broker(tmp_path: Path) -> Iterator[Broker]:
+    found = Broker(tmp_path / "mosquitto")
+    found.start()
+    yield found
+    found.stop()
+
+
+def test_serve_plant_and_run_assemble_the_cell_over_mqtt(broker: Broker, tmp_path: Path) -> None:
+    """The plant in one process, the engine in another, TLS, passwords from the
+    environment, the ACL's users; the engine's last state stays retained on the broker."""
+    env = {**os.environ, **broker.credentials()}
+    plant = subprocess.Popen(
+        [str(SEQPLAN), "serve-plant", ASSEMBLY, "--mqtt", broker.url("plant"), "--speed", "5"],
+        cwd=ROOT,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert plant.stdout is not None
+        first = plant.stdout.readline()
+        assert first.startswith("serving assembly_cell (") and "mqtts://plant@" in first
+        result = seqplan(
+            "run",
+            ASSEMBLY,
+            "--plant",
+            broker.url("controller"),
+            "--speed",
+            "5",
+            "--journal",
+            str(tmp_path / "run.sqlite"),
+            env=broker.credentials(),
+            timeout=180,
+        )
+        assert result.returncode == 0, (result.stdout, result.stderr)
+        assert "every intention finished" in result.stdout
+        assert "send_away ×1" in result.stdout
+        assert "Traceback" not in result.stderr
+    finally:
+        plant.send_signal(signal.SIGTERM)
+        out, err = plant.communicate(timeout=30)
+    assert plant.returncode == 128 + signal.SIGTERM, err
+    assert "controller online" in out and "controller stopped" in out
+    assert "mqtt_connected" not in out + err  # logging is for errors only
+    state = subprocess.run(
+        [
+            "mosquitto_sub",
+            "-h",
+            "127.0.0.1",
+            "-p",
+            str(broker.port),
+            "-u",
+            "anna",
+            "-P",
+            broker.credentials()["SEQPLAN_MQTT_PASSWORD"],
+            "--cafile",
+            str(broker.authority.ca) if broker.authority else "",
+            "-t",
+            "seqplan/cell/engine/state",
+            "-C",
+            "1",
+            "-W",
+            "10",
+        ],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    final = json.loads(state.stdout)
+    assert final["model"] == "assembly_cell"
+    assert [i["state"] for i in final["intentions"]] == ["done"]
+
+
+@pytest.mark.parametrize(
+    ("address", "problem"),
+    [
+        ("mqtt://127.0.0.1:1883", "the cell must be one topic level"),
+        ("mqtt://127.0.0.1:99999/cell", "the port is not a number"),
+        ("mqtts://127.0.0.1/cell?ca=/no/such/ca.crt", "the ca file /no/such/ca.crt does not exist"),
+        ("mqtt://127.0.0.1/cell?ca=x", "certificates are for mqtts:// addresses"),
+        ("mqtts://127.0.0.1/cell?cafile=x", "unknown option 'cafile'"),
+        ("tcp://127.0.0.1/cell", "unknown plant 'tcp://127.0.0.1/cell'"),
+    ],
+)
+def test_a_bad_broker_address_is_bad_input_located_at_the_option(
+    address: str, problem: str
+) -> None:
+    result = seqplan("run", ASSEMBLY, "--plant", address, "--no-journal")
+    assert result.returncode == 2, (result.stdout, result.stderr)
+    assert "Traceback" not in result.stderr and result.stdout == ""
+    assert "--plant" in result.stderr and problem in result.stderr, result.stderr
+
+
+def test_options_for_a_plant_in_this_process_are_refused_with_a_network_plant() -> None:
+    result = seqplan(
+        "run", ASSEMBLY, "--plant", "mqtt://127.0.0.1:1/cell", "--virtual", "--no-journal"
+    )
+    assert result.returncode == 2 and "--virtual is for a plant in this process" in result.stderr
+    result = seqplan("run", ASSEMBLY, "--operators", "anna", "--virtual", "--no-journal")
+    assert result.returncode == 2 and "--operators names who may command" in result.stderr
+
+
+def test_serve_plant_refuses_a_bad_address() -> None:
+    result = seqplan("serve-plant", ASSEMBLY, "--mqtt", "mqtt://127.0.0.1/")
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    assert "--mqtt" in result.stderr and "the cell must be one topic level" in result.stderr
