@@ -5,10 +5,11 @@ sends, and lets each enabled effect with a timeout happen after a delay (fixed o
 from a seed, always below the effect's timeout), applying all its writes to its own state
 and reporting the measured ones. Effect guards may read the controller's memory (estimated
 and decision variables, which no device has): a plant that runs beside an engine `follow`s
-its state and reads that memory from it; alone, it mirrors the writes of automatic
-transitions to estimated variables itself (never their goal writes: those are the
-controller's). A fault script can drop,
-delay or perform effects, freeze a resource and change measured values by itself.
+its state and reads that memory from it; alone (served over a network), it mirrors the
+writes of automatic transitions to estimated variables itself (never their goal writes:
+those are the controller's), and those of the controlled step each command it receives is.
+A fault script can drop, delay or perform effects, freeze a resource and change measured
+values by itself.
 
 It serves every resource of the model through one driver; it runs on asyncio timers alone,
 so it goes as fast as virtual time lets it.
@@ -71,6 +72,16 @@ class DiscretePlant:
         self._mirrored = tuple(
             t for t in self.system.transitions if t.kind is TransitionKind.AUTOMATIC
         )
+        self._derive_commanded()
+
+    def _derive_commanded(self) -> None:
+        self._kinds = {n: v.kind for n, v in self.model.variables.items()}
+        self._commanded = tuple(
+            t
+            for t in self.system.transitions
+            if t.kind is TransitionKind.CONTROLLED
+            and any(self._kinds[w] is VarKind.ESTIMATED for w in t.transition.writes)
+        )
 
     def change_model(self, model: Model) -> None:
         """The engine runs a changed model (SEMANTICS §11): the simulated world gets its new
@@ -86,6 +97,7 @@ class DiscretePlant:
         self._mirrored = tuple(
             t for t in self.system.transitions if t.kind is TransitionKind.AUTOMATIC
         )
+        self._derive_commanded()
         for name in [n for n in self._pending if n not in self.system.by_name]:
             self._cancel_pending(name)
         if self._link is not None:
@@ -176,16 +188,50 @@ class DiscretePlant:
         self._after_change()
 
     def send_goals(self, values: Mapping[str, Value]) -> None:
-        changed = False
+        before = dict(self.state)
+        changed: dict[str, Value] = {}
         for name, value in values.items():
             resource = self.model.variables[name].resource
             if resource is not None and self._is_frozen(resource):
                 continue
             if self.state[name] != value:
                 self.state[name] = value
-                changed = True
+                changed[name] = value
         if changed:
+            if self._memory is None:
+                self._infer_memory(before, changed)
             self._after_change()
+
+    def _infer_memory(self, before: Mapping[str, Value], changed: Mapping[str, Value]) -> None:
+        """Alone, the plant cannot read the controller's memory (a plant served over the
+        network): a command it receives is the controller taking a controlled step, so the
+        step whose goal writes these are, enabled before them, writes its estimated
+        variables here too (a robot knows it was sent moving)."""
+        by_resource: dict[str | None, dict[str, Value]] = {}
+        for name, value in changed.items():
+            by_resource.setdefault(self.model.variables[name].resource, {})[name] = value
+        for commands in by_resource.values():
+            step = self._step_of(before, commands)
+            if step is not None:
+                self.state.update(step)
+
+    def _step_of(
+        self, before: Mapping[str, Value], commands: Mapping[str, Value]
+    ) -> dict[str, Value] | None:
+        """The estimated writes of the controlled step that `commands` (one resource's new
+        goal values) are, or None when no step enabled in `before` writes them."""
+        for t in self._commanded:
+            goals = {w for w in t.transition.writes if self._kinds[w] is VarKind.GOAL}
+            if not commands.keys() <= goals:
+                continue
+            for after in self.system.successors(t, before, unforbidden=False):
+                if all(after[n] == v for n, v in commands.items()):
+                    return {
+                        w: after[w]
+                        for w in t.transition.writes
+                        if self._kinds[w] is VarKind.ESTIMATED
+                    }
+        return None
 
     def heartbeat(self) -> None:
         self._controller_seen = self._now()

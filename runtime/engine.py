@@ -134,6 +134,7 @@ class Engine:
         stop_timeout: float = 10.0,
         stuck_periods: int = 5,
         journal: Journal | None = None,
+        wait_for_resources: bool = False,
     ) -> None:
         self._derive(model)
         self.bus = ev.EventBus()
@@ -146,6 +147,9 @@ class Engine:
         self._inline = inline_planning
         self._stop_timeout = stop_timeout
         self._stuck_periods = stuck_periods
+        self._wait_for_resources = wait_for_resources
+        """Devices on a network come back by themselves: a run that waits for one that is
+        away is not stuck (a simulated plant's resource may be frozen for good)."""
         self._transition_factory = transition_planner
         self._operation_factory = operation_planner
         self._planners: dict[str, Planner] = {}
@@ -1015,6 +1019,8 @@ class Engine:
         if not unfinished or self._planning_busy or self._wanted():
             return False
         if self.held or self.paused is not None:
+            return False
+        if self._wait_for_resources and self.unavailable:
             return False
         if self._waiting_for_confirmation():
             return True  # nobody may come: the stuck rule ends a headless run

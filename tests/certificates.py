@@ -87,3 +87,27 @@ class Authority:
                 critical=False,
             )
         return _write(self.folder, stem, builder.sign(self._key, hashes.SHA256()), key)
+
+
+def opcua_pair(folder: Path, stem: str, application_uri: str, *, server: bool) -> Pair:
+    """An OPC UA application's self-signed certificate (RSA, its application URI and this
+    host in the alternative names, as Basic256Sha256 wants it), by asyncua's own helper."""
+    import asyncio
+    import socket
+
+    from asyncua.crypto.cert_gen import setup_self_signed_certificate
+
+    folder.mkdir(parents=True, exist_ok=True)
+    pair = Pair(folder / f"{stem}.der", folder / f"{stem}.pem")
+    usage = ExtendedKeyUsageOID.SERVER_AUTH if server else ExtendedKeyUsageOID.CLIENT_AUTH
+    asyncio.run(
+        setup_self_signed_certificate(
+            pair.key,
+            pair.cert,
+            application_uri,
+            socket.gethostname(),
+            [usage],
+            {"commonName": stem},
+        )
+    )
+    return pair

@@ -28,7 +28,7 @@ from seqplan.runtime.network.mqtt_driver import MqttDriver
 from seqplan.runtime.network.mqtt_gateway import MqttGateway
 from seqplan.runtime.network.mqtt_session import MqttEndpoint, parse_endpoint
 from seqplan.system import System
-from seqplan.tui.run import build_network_engine
+from seqplan.tui.network import NetworkPlan, build_network_engine, gateway
 
 SPEED = 5.0
 """Engine seconds per wall-clock second in these runs."""
@@ -98,9 +98,11 @@ def run_over_mqtt(
     plant = DiscretePlant(model, script, seed=seed)
     devices = MqttDevices(model, [plant], endpoint(broker, "plant"))
     devices.listen(plant.follow(devices.memory))
-    engine, driver, gateway = build_network_engine(
-        model, intents, endpoint(broker, "controller"), operators=operators
-    )
+    controller = endpoint(broker, "controller")
+    plan = NetworkPlan(controller, controller)
+    engine, driver = build_network_engine(model, (), plan)
+    on_broker = gateway(engine, plan, operators)
+    assert isinstance(driver, MqttDriver) and on_broker is not None
     recorded: list[ev.Event] = []
     system = System(model)
     violations: list[tuple[float, str]] = []
@@ -121,23 +123,25 @@ def run_over_mqtt(
                 action(cell)
 
     engine.bus.listen(record)
+    for name in intents:
+        engine.start_intention(name)
 
     async def main() -> Summary:
         loop = asyncio.get_running_loop()
         await devices.start()
-        gateway.start()
+        on_broker.start()
         for at, action in actions:
             loop.call_later(at, action, cell)
         try:
             return await engine.run(until=until)
         finally:
-            await gateway.stop()
+            await on_broker.stop()
             await devices.stop()
 
     loop = scaled_event_loop(SPEED)
     with asyncio.Runner(loop_factory=lambda: loop) as runner:
         summary = runner.run(main())
-    return NetworkRun(engine, driver, gateway, devices, plant, summary, recorded, violations)
+    return NetworkRun(engine, driver, on_broker, devices, plant, summary, recorded, violations)
 
 
 def states_of(run: NetworkRun) -> list[Mapping[str, Value]]:

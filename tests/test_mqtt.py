@@ -74,9 +74,9 @@ def test_a_silent_device_blocks_its_operations_and_the_run_goes_on_when_it_is_ba
     """The camera stops its heartbeat while its connection stays up: scan is blocked (not
     in error); when it is back the product is delivered."""
     faults = """
-delays: {effects: {conveyor.arrive: 4s}}
+delays: {effects: {conveyor.arrive: 12s}}
 faults:
-  - {at: 0s, freeze: camera, for: 12s}
+  - {at: 0s, freeze: camera, for: 16s}
 """
     run = run_over_mqtt(load_model(ROBOT_CELL), broker, faults=faults)
     availability = [

@@ -580,11 +580,18 @@ RUN_PLANT_OPTION = click.option(
     "--plant",
     default="discrete",
     show_default=True,
-    metavar="discrete|plant2d|mqtt://HOST[:PORT]/CELL",
+    metavar="discrete|plant2d|mqtt://HOST[:PORT]/CELL|opc.tcp://HOST:PORT",
     help="What the engine drives: the discrete plant runs any model without physics; "
     "plant2d is the 2D physics cell of the model's layout; an MQTT address (mqtts:// for "
-    "TLS, ?ca=FILE&cert=FILE&key=FILE) drives devices on that broker, such as "
-    "`seqplan serve-plant`. The password may come from $SEQPLAN_MQTT_PASSWORD.",
+    "TLS, ?ca=FILE&cert=FILE&key=FILE) drives devices on that broker, an OPC UA address "
+    "(?cert=FILE&key=FILE for Basic256Sha256, or ?security=none) the nodes of that server, "
+    "such as `seqplan serve-plant`'s. Passwords may come from $SEQPLAN_MQTT_PASSWORD and "
+    "$SEQPLAN_OPCUA_PASSWORD.",
+)
+BINDINGS_OPTION = click.option(
+    "--bindings",
+    type=click.Path(dir_okay=False),
+    help="OPC UA: a YAML file of the nodes that differ from ns=2;s=RESOURCE.VARIABLE.",
 )
 LAYOUT_OPTION = click.option(
     "--layout",
@@ -620,6 +627,13 @@ NO_JOURNAL_OPTION = click.option("--no-journal", is_flag=True, help="Do not jour
     default="",
     help="On the network: the users whose commands (on commands/USER) the engine carries out.",
 )
+@click.option(
+    "--publish",
+    metavar="mqtt://HOST[:PORT]/CELL",
+    help="Publish the engine's state and events on this broker and take operators' commands "
+    "there (default: the plant's broker, with an MQTT plant).",
+)
+@BINDINGS_OPTION
 @LAYOUT_OPTION
 @click.option(
     "--snapshot",
@@ -696,6 +710,8 @@ def run(
     model: str | None,
     plant: str,
     operators: str,
+    publish: str | None,
+    bindings: str | None,
     layout: str | None,
     snapshot: str | None,
     record: str | None,
@@ -749,6 +765,8 @@ def run(
         watch=watch,
         plant=plant,
         operators=tuple(u for u in (x.strip() for x in operators.split(",")) if u),
+        publish=publish,
+        bindings=bindings,
         layout=layout,
         snapshot=snapshot,
         record=record,
@@ -781,12 +799,19 @@ def journal(file: str, kinds: tuple[str, ...], since: str | None, as_json: bool)
 @click.argument("model", type=click.Path(dir_okay=False))
 @click.option(
     "--mqtt",
-    "address",
-    required=True,
     metavar="mqtt://HOST[:PORT]/CELL",
     help="The broker to serve the devices on (mqtts:// for TLS, ?ca=FILE&cert=FILE&key=FILE; "
     "the password may come from $SEQPLAN_MQTT_PASSWORD).",
 )
+@click.option(
+    "--opcua",
+    metavar="opc.tcp://[USER@]HOST:PORT",
+    help="Serve the devices as an OPC UA server at this address (?cert=FILE&key=FILE for "
+    "Basic256Sha256 with sign-and-encrypt, &trust=FOLDER for the client certificates it "
+    "accepts; ?security=none for a plain endpoint). With USER, only that user logs in, "
+    "with the password from the address or $SEQPLAN_OPCUA_PASSWORD.",
+)
+@BINDINGS_OPTION
 @PLANT_OPTION
 @LAYOUT_OPTION
 @FAULTS_OPTION
@@ -796,7 +821,9 @@ def journal(file: str, kinds: tuple[str, ...], since: str | None, as_json: bool)
 @reports_bad_input
 def serve_plant(
     model: str,
-    address: str,
+    mqtt: str | None,
+    opcua: str | None,
+    bindings: str | None,
     plant: str,
     layout: str | None,
     faults: str | None,
@@ -804,13 +831,18 @@ def serve_plant(
     speed: float | None,
     until: str | None,
 ) -> None:
-    """Serve a simulated cell's devices on a broker, for `seqplan run --plant mqtt://…`."""
-    from seqplan.runtime.network.mqtt_session import parse_endpoint
-    from seqplan.tui.serve import ServeOptions, serve_plant
+    """Serve a simulated cell's devices on a broker or as an OPC UA server, for
+    `seqplan run --plant mqtt://…` or `--plant opc.tcp://…`."""
+    from seqplan.tui.serve import ServeOptions, serve_endpoint, serve_plant
 
     _refuse_clashes(plant, layout, None, False)
+    if (mqtt is None) == (opcua is None):
+        raise click.UsageError("give --mqtt URL or --opcua URL (one of them)")
+    if bindings is not None and opcua is None:
+        raise click.UsageError("--bindings goes with --opcua")
     options = ServeOptions(
-        endpoint=parse_endpoint(address, "--mqtt"),
+        endpoint=serve_endpoint(mqtt, opcua),
+        bindings=bindings,
         plant=plant,
         layout=layout,
         faults=faults,

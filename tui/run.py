@@ -17,7 +17,7 @@ import os
 import sqlite3
 import sys
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import IO, Any, TextIO
@@ -40,13 +40,13 @@ from seqplan.runtime import events as ev
 from seqplan.runtime.clock import scaled_event_loop, virtual_event_loop
 from seqplan.runtime.command_script import CommandScript, load_commands
 from seqplan.runtime.discrete_plant import DiscretePlant
+from seqplan.runtime.drivers import Driver
 from seqplan.runtime.engine import Engine, Summary
 from seqplan.runtime.event_log import EventLogger
 from seqplan.runtime.faults import FaultScript, load_faults
 from seqplan.runtime.journal import Journal, JournalError, JournalReader, Memory
-from seqplan.runtime.network.mqtt_driver import MqttDriver
 from seqplan.runtime.network.mqtt_gateway import MqttGateway
-from seqplan.runtime.network.mqtt_session import MqttEndpoint, parse_endpoint
+from seqplan.tui.network import NetworkPlan, build_network_engine, gateway, network_plan
 from seqplan.tui.signals import STOP_SIGNALS, catchable, stop_reason
 from seqplan.tui.watch import ModelWatcher
 
@@ -76,9 +76,13 @@ class RunOptions:
     """Run the model file's changes as they are saved (`tui.watch`)."""
     plant: str = "discrete"
     """`discrete` (any model, no physics), `plant2d` (the physics cell of a layout), or a
-    broker's address (`mqtt://HOST[:PORT]/CELL`, `mqtts://…`): devices on the network."""
+    device's address (`mqtt://HOST[:PORT]/CELL`, `mqtts://…`, `opc.tcp://…`)."""
     operators: tuple[str, ...] = ()
     """On the network: the users whose commands the engine carries out."""
+    publish: str | None = None
+    """A broker for the engine's state, events and commands (default: the plant's broker)."""
+    bindings: str | None = None
+    """OPC UA: the nodes where they differ from the convention."""
     layout: str | None = None
     """plant2d's layout file; None: the model's, `MODEL.plant2d.yaml`."""
     snapshot: str | None = None
@@ -99,8 +103,8 @@ class Prepared:
     layout: Layout | None = None
     """plant2d's layout (read against the model)."""
     plant_faults: PlantFaultScript | None = None
-    endpoint: MqttEndpoint | None = None
-    """The broker of a cell on the network."""
+    network: NetworkPlan = field(default_factory=NetworkPlan)
+    """Devices on the network, and the broker the engine is seen on."""
 
 
 def prepare(model: Model, options: RunOptions) -> Prepared:
@@ -128,7 +132,10 @@ def prepare(model: Model, options: RunOptions) -> Prepared:
     if not names and options.resume is None:
         names = [i.name for i in model.intentions if i.start]
     layout = plant_faults = None
-    endpoint = network_endpoint(options.plant)
+    network = network_plan(
+        model, options.plant, options.publish, options.bindings, options.operators
+    )
+    endpoint = network.plant
     if endpoint is not None:
         for flag, local in (
             ("--virtual", options.virtual),
@@ -143,12 +150,6 @@ def prepare(model: Model, options: RunOptions) -> Prepared:
                     "faults and pictures to `seqplan serve-plant`, and run in real time",
                     Location(flag),
                 )
-    elif options.operators:
-        raise ModelErrors.single(
-            "--operators names who may command the cell over the network: it needs --plant "
-            "mqtt://HOST/CELL",
-            Location("--operators"),
-        )
     if options.plant == "plant2d":
         layout = load_layout(layout_path(model, options), model)
         plant_faults = (
@@ -183,8 +184,8 @@ def prepare(model: Model, options: RunOptions) -> Prepared:
     )
     if endpoint is None and options.plant not in ("discrete", "plant2d"):
         raise ModelErrors.single(
-            f"unknown plant '{options.plant}': discrete, plant2d, or a broker's address "
-            "mqtt://HOST[:PORT]/CELL (mqtts:// for TLS)",
+            f"unknown plant '{options.plant}': discrete, plant2d, a broker's address "
+            "mqtt://HOST[:PORT]/CELL (mqtts:// for TLS), or an OPC UA server's opc.tcp://…",
             Location("--plant", None, None, options.plant, 1, max(1, len(options.plant))),
         )
     if not names and options.resume is None and not commands.starts_intentions:
@@ -198,44 +199,7 @@ def prepare(model: Model, options: RunOptions) -> Prepared:
             f"nothing to run: no intention of the model has `start: true`; {hint}",
             Location(model.source or f"model {model.name}"),
         )
-    return Prepared(with_guards(model), names, script, commands, layout, plant_faults, endpoint)
-
-
-def network_endpoint(plant: str) -> MqttEndpoint | None:
-    """The broker `--plant` names (`mqtt://…`, `mqtts://…`, or either after `mqtt:`), or
-    None for a plant in this process."""
-    address = plant.removeprefix("mqtt:") if plant.startswith("mqtt:mqtt") else plant
-    if not address.startswith(("mqtt://", "mqtts://")):
-        return None
-    return parse_endpoint(address, "--plant")
-
-
-def build_network_engine(
-    model: Model,
-    names: Sequence[str],
-    endpoint: MqttEndpoint,
-    *,
-    operators: Sequence[str] = (),
-    journal: Journal | None = None,
-    memory: Memory | None = None,
-) -> tuple[Engine, MqttDriver, MqttGateway]:
-    """An engine on the SAT planners driving devices on a broker, with its state, events
-    and operators' commands on the same broker; resumed from `memory` (the devices are
-    where they are), then the intentions `names` started."""
-    driver = MqttDriver(model, endpoint)
-    engine = Engine(
-        model,
-        transition_planner=SatPlanner,
-        operation_planner=SatOperationPlanner,
-        drivers=[driver],
-        journal=journal,
-    )
-    if memory is not None:
-        engine.restore(memory)
-    gateway = MqttGateway(engine, endpoint, operators=operators)
-    for name in names:
-        engine.start_intention(name)
-    return engine, driver, gateway
+    return Prepared(with_guards(model), names, script, commands, layout, plant_faults, network)
 
 
 def layout_path(model: Model, options: RunOptions) -> str:
@@ -322,21 +286,19 @@ def run_model(model: Model, options: RunOptions, out: IO[str] | None = None) -> 
         log = _open_log(options.log)
         memory = None if options.resume is None else read_journal(options.resume).memory()
         journal = open_journal(model, options)
-        plant: DiscretePlant | Plant2D | MqttDriver
-        gateway: MqttGateway | None = None
-        if prepared.endpoint is not None:
-            engine, plant, gateway = build_network_engine(
+        plant: DiscretePlant | Plant2D | Driver
+        if prepared.network.plant is not None:
+            engine, plant = build_network_engine(
                 prepared.model,
-                prepared.intents,
-                prepared.endpoint,
-                operators=options.operators,
+                (),
+                prepared.network,
                 journal=journal,
                 memory=memory,
             )
         elif prepared.layout is not None:
             engine, plant = build_plant2d_engine(
                 prepared.model,
-                prepared.intents,
+                (),
                 prepared.layout,
                 prepared.plant_faults,
                 seed=options.seed,
@@ -346,13 +308,16 @@ def run_model(model: Model, options: RunOptions, out: IO[str] | None = None) -> 
         else:
             engine, plant = build_engine(
                 prepared.model,
-                prepared.intents,
+                (),
                 prepared.faults,
                 seed=options.seed,
                 virtual=options.virtual,
                 journal=journal,
                 memory=memory,
             )
+        on_broker = gateway(engine, prepared.network, options.operators)
+        for name in prepared.intents:  # after the gateway: it publishes their start too
+            engine.start_intention(name)
         prepared.commands.attach(engine)
         pictures = Pictures(options.snapshot, options.record, options.record_every)
         if isinstance(plant, Plant2D):
@@ -386,7 +351,7 @@ def run_model(model: Model, options: RunOptions, out: IO[str] | None = None) -> 
         for signum in STOP_SIGNALS:
             if catchable(signum):
                 loop.add_signal_handler(signum, stop(signum))
-        summary = runner.run(_run_engine(engine, gateway, options.until))
+        summary = runner.run(_run_engine(engine, on_broker, options.until))
     printer.summary(summary)
     if isinstance(plant, Plant2D):
         try:

@@ -20,7 +20,9 @@ from seqplan.runtime.discrete_plant import DiscretePlant
 from seqplan.runtime.drivers import Driver
 from seqplan.runtime.faults import FaultScript, load_faults
 from seqplan.runtime.network.mqtt_devices import MqttDevices
-from seqplan.runtime.network.mqtt_session import MqttEndpoint
+from seqplan.runtime.network.mqtt_session import MqttEndpoint, parse_endpoint
+from seqplan.runtime.network.opcua_devices import OpcuaDevices
+from seqplan.runtime.network.opcua_nodes import OpcuaEndpoint, load_bindings, parse_opcua_endpoint
 from seqplan.tui.run import RunOptions, configure_logging, layout_path
 from seqplan.tui.signals import STOP_SIGNALS, catchable
 
@@ -29,8 +31,9 @@ EXIT_INTERRUPTED = 130
 
 @dataclass(frozen=True)
 class ServeOptions:
-    endpoint: MqttEndpoint
+    endpoint: MqttEndpoint | OpcuaEndpoint
     plant: str = "discrete"
+    bindings: str | None = None
     layout: str | None = None
     faults: str | None = None
     seed: int = 0
@@ -38,7 +41,15 @@ class ServeOptions:
     until: float | None = None
 
 
-def build_devices(model: Model, options: ServeOptions) -> tuple[MqttDevices, object]:
+def serve_endpoint(mqtt: str | None, opcua: str | None) -> MqttEndpoint | OpcuaEndpoint:
+    """The address `--mqtt` or `--opcua` gives; bad input located at the option."""
+    if mqtt is not None:
+        return parse_endpoint(mqtt, "--mqtt")
+    assert opcua is not None
+    return parse_opcua_endpoint(opcua, "--opcua")
+
+
+def build_devices(model: Model, options: ServeOptions) -> tuple[MqttDevices | OpcuaDevices, object]:
     """The plant and the bridge that serves its drivers on the broker; bad input (a fault
     script, a layout) is `ModelErrors` before anything connects."""
     drivers: list[Driver]
@@ -60,9 +71,12 @@ def build_devices(model: Model, options: ServeOptions) -> tuple[MqttDevices, obj
         faults = FaultScript() if options.faults is None else load_faults(options.faults, model)
         discrete = DiscretePlant(model, faults, seed=options.seed)
         drivers, plant = [discrete], discrete
+    if isinstance(options.endpoint, OpcuaEndpoint):
+        bindings = None if options.bindings is None else load_bindings(options.bindings, model)
+        return OpcuaDevices(model, drivers, options.endpoint, bindings), plant
     devices = MqttDevices(model, drivers, options.endpoint)
     follow = getattr(plant, "follow", None)
-    if follow is not None:
+    if follow is not None:  # the engine's memory and events, from its broker
         devices.listen(follow(devices.memory))
     return devices, plant
 
