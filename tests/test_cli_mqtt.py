@@ -10,6 +10,7 @@ import signal
 import subprocess
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import pytest
 from console import ROOT, SEQPLAN, seqplan
@@ -64,31 +65,7 @@ def test_serve_plant_and_run_assemble_the_cell_over_mqtt(broker: Broker, tmp_pat
     assert plant.returncode == 128 + signal.SIGTERM, err
     assert "controller online" in out and "controller stopped" in out
     assert "mqtt_connected" not in out + err  # logging is for errors only
-    state = subprocess.run(
-        [
-            "mosquitto_sub",
-            "-h",
-            "127.0.0.1",
-            "-p",
-            str(broker.port),
-            "-u",
-            "anna",
-            "-P",
-            broker.credentials()["SEQPLAN_MQTT_PASSWORD"],
-            "--cafile",
-            str(broker.authority.ca) if broker.authority else "",
-            "-t",
-            "seqplan/cell/engine/state",
-            "-C",
-            "1",
-            "-W",
-            "10",
-        ],
-        capture_output=True,
-        text=True,
-        check=True,
-    )
-    final = json.loads(state.stdout)
+    final = _retained_state(broker)
     assert final["model"] == "assembly_cell"
     assert [i["state"] for i in final["intentions"]] == ["done"]
 
@@ -126,3 +103,115 @@ def test_serve_plant_refuses_a_bad_address() -> None:
     result = seqplan("serve-plant", ASSEMBLY, "--mqtt", "mqtt://127.0.0.1/")
     assert result.returncode == 2 and "Traceback" not in result.stderr
     assert "--mqtt" in result.stderr and "the cell must be one topic level" in result.stderr
+
+
+def test_serve_plant_and_run_assemble_the_cell_over_opcua_seen_on_a_broker(
+    broker: Broker, tmp_path: Path
+) -> None:
+    """The plant as a secure OPC UA server in one process, the engine in another
+    (Basic256Sha256, sign and encrypt, user and password), publishing its state on the
+    broker, where an operator's client reads it."""
+    from certificates import opcua_pair
+    from mosquitto import free_port
+
+    plant_pair = opcua_pair(tmp_path, "plant", "urn:seqplan:plant", server=True)
+    ours = opcua_pair(tmp_path, "controller", "urn:seqplan:controller", server=False)
+    address = f"opc.tcp://controller@127.0.0.1:{free_port()}/seqplan/"
+    env = {**os.environ, "SEQPLAN_OPCUA_PASSWORD": "plc-password", **broker.credentials()}
+    plant = subprocess.Popen(
+        [
+            str(SEQPLAN),
+            "serve-plant",
+            ASSEMBLY,
+            "--opcua",
+            f"{address}?cert={plant_pair.cert}&key={plant_pair.key}",
+            "--faults",
+            "examples/assembly_cell.delays.yaml",
+            "--speed",
+            "5",
+        ],
+        cwd=ROOT,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert plant.stdout is not None
+        first = plant.stdout.readline()
+        assert first.startswith("serving assembly_cell (") and "opc.tcp://controller@" in first
+        result = seqplan(
+            "run",
+            ASSEMBLY,
+            "--plant",
+            f"opcua:{address}?cert={ours.cert}&key={ours.key}&server_cert={plant_pair.cert}",
+            "--publish",
+            broker.url("controller"),
+            "--speed",
+            "5",
+            "--no-journal",
+            env={"SEQPLAN_OPCUA_PASSWORD": "plc-password", **broker.credentials()},
+            timeout=180,
+        )
+        assert result.returncode == 0, (result.stdout, result.stderr)
+        assert "every intention finished" in result.stdout and "send_away ×1" in result.stdout
+    finally:
+        plant.send_signal(signal.SIGTERM)
+        out, err = plant.communicate(timeout=30)
+    assert plant.returncode == 128 + signal.SIGTERM, err
+    assert "controller online" in out and "controller stopped" in out
+    final = _retained_state(broker)
+    assert final["intentions"] == [
+        {"name": "assemble", "instance": 1, "state": "done", "reason": "its goal holds"}
+    ]
+    assert final["values"]["engine_at"] == "gone"
+
+
+def _retained_state(broker: Broker) -> dict[str, Any]:
+    """The engine's retained state, as an operator (anna) reads it with mosquitto_sub."""
+    assert broker.authority is not None
+    state = subprocess.run(
+        [
+            "mosquitto_sub",
+            "-h",
+            "127.0.0.1",
+            "-p",
+            str(broker.port),
+            "-u",
+            "anna",
+            "-P",
+            broker.credentials()["SEQPLAN_MQTT_PASSWORD"],
+            "--cafile",
+            str(broker.authority.ca),
+            "-t",
+            "seqplan/cell/engine/state",
+            "-C",
+            "1",
+            "-W",
+            "10",
+        ],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    found: dict[str, Any] = json.loads(state.stdout)
+    return found
+
+
+def test_serve_plant_on_a_port_in_use_is_bad_input(tmp_path: Path) -> None:
+    import socket
+
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        result = seqplan(
+            "serve-plant",
+            ASSEMBLY,
+            "--opcua",
+            f"opc.tcp://127.0.0.1:{port}/x?security=none",
+            "--until",
+            "1s",
+        )
+    assert result.returncode == 2 and "Traceback" not in result.stderr, result.stderr
+    assert "--opcua" in result.stderr and "cannot serve on" in result.stderr

@@ -14,6 +14,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import IO
 
+from seqplan.errors import Location, ModelErrors
 from seqplan.model import Model
 from seqplan.runtime.clock import scaled_event_loop
 from seqplan.runtime.discrete_plant import DiscretePlant
@@ -98,9 +99,6 @@ def serve_plant(model: Model, options: ServeOptions, out: IO[str] | None = None)
         return handler
 
     async def serve() -> None:
-        resources = ", ".join(d for driver in devices.drivers for d in driver.resources)
-        stream.write(f"serving {model.name} ({resources}) on {options.endpoint}\n")
-        stream.flush()
         started = loop.time()
 
         def show_status(status: str) -> None:
@@ -108,7 +106,16 @@ def serve_plant(model: Model, options: ServeOptions, out: IO[str] | None = None)
             stream.flush()
 
         devices.on_status = show_status
-        await devices.start()
+        try:
+            await devices.start()
+        except OSError as error:  # the port is taken, the address is not this machine's
+            flag = "--opcua" if isinstance(options.endpoint, OpcuaEndpoint) else "--mqtt"
+            raise ModelErrors.single(
+                f"cannot serve on {options.endpoint}: {error.strerror or error}", Location(flag)
+            ) from None
+        resources = ", ".join(d for driver in devices.drivers for d in driver.resources)
+        stream.write(f"serving {model.name} ({resources}) on {options.endpoint}\n")
+        stream.flush()
         if options.until is not None:
             loop.call_later(options.until, stop.set)
         await stop.wait()

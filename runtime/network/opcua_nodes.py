@@ -13,6 +13,7 @@ of an enumeration String.
 
 from __future__ import annotations
 
+import logging
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -28,6 +29,10 @@ from seqplan.domains import BoolDomain, RangeDomain, Value
 from seqplan.errors import Location, ModelErrors
 from seqplan.model import Model, VarKind
 from seqplan.runtime.script_reader import ScriptReader, parse_script, read_script
+
+logging.getLogger("asyncua").setLevel(logging.CRITICAL)
+"""asyncua's own log (reconnect attempts, tracebacks of failures seqplan reports itself in
+its words) is for asyncua's developers; seqplan logs what happens to the cell."""
 
 NAMESPACE = 2
 CONTROLLER = "controller"
