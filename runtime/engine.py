@@ -135,6 +135,7 @@ class Engine:
         stuck_periods: int = 5,
         journal: Journal | None = None,
         wait_for_resources: bool = False,
+        min_tick_gap: float = 0.0,
     ) -> None:
         self._derive(model)
         self.bus = ev.EventBus()
@@ -148,6 +149,10 @@ class Engine:
         self._stop_timeout = stop_timeout
         self._stuck_periods = stuck_periods
         self._wait_for_resources = wait_for_resources
+        self._min_tick_gap = min_tick_gap
+        """Seconds between the end of a tick and the next, at least: readings that arrive
+        one by one (over a network, 1,000 a second) are taken in batches, each tick seeing
+        all that came meanwhile, instead of one tick each."""
         """Devices on a network come back by themselves: a run that waits for one that is
         away is not stuck (a simulated plant's resource may be frozen for good)."""
         self._transition_factory = transition_planner
@@ -960,8 +965,13 @@ class Engine:
                 return ended
             delay = self._next_deadline(until)
             handle = loop.call_later(delay, self._wake.set)
+            ticked = loop.time()
             await self._wake.wait()
             handle.cancel()
+            if self._min_tick_gap and self._stopping is None:
+                gap = ticked + self._min_tick_gap - loop.time()
+                if gap > 0:  # woken again at once: let more readings arrive for this tick
+                    await asyncio.sleep(gap)
             self._wake.clear()
 
     async def _shut_down(self, reason: str) -> None:

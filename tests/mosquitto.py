@@ -54,6 +54,7 @@ class Broker:
         tls: bool = True,
         users: tuple[str, ...] = USERS,
         acl: bool = True,
+        log_types: tuple[str, ...] = ("all",),
     ) -> None:
         self.folder = folder
         folder.mkdir(parents=True, exist_ok=True)
@@ -82,8 +83,9 @@ class Broker:
             "persistence true",
             f"persistence_location {folder}/",
             "log_dest stderr",
-            "log_type all",
+            *(f"log_type {kind}" for kind in log_types),
             "max_queued_messages 10000",
+            "set_tcp_nodelay true",
         ]
         if acl:
             lines.append(f"acl_file {ACL}")

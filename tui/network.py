@@ -28,6 +28,10 @@ from seqplan.runtime.network.opcua_nodes import (
 
 Endpoint = MqttEndpoint | OpcuaEndpoint
 
+MIN_TICK_GAP = 0.002
+"""Seconds between two ticks of an engine on network devices, at least (`Engine`): at
+most 500 ticks a second, each taking every reading that arrived meanwhile."""
+
 
 def plant_endpoint(plant: str, where: str = "--plant") -> Endpoint | None:
     """The devices' address `--plant` names: `mqtt://…`, `mqtts://…`, `opc.tcp://…` (each
@@ -110,6 +114,7 @@ def build_network_engine(
         drivers=[driver],
         journal=journal,
         wait_for_resources=True,
+        min_tick_gap=MIN_TICK_GAP,
     )
     if memory is not None:
         engine.restore(memory)

@@ -18,6 +18,7 @@ import contextlib
 import itertools
 import logging
 import os
+import socket
 from collections import OrderedDict
 from collections.abc import Awaitable, Callable, Iterable
 from dataclasses import dataclass
@@ -44,6 +45,9 @@ STREAM_LIMIT = 10_000
 IN_FLIGHT = 200
 """Messages sent and not yet acknowledged, at most."""
 PASSWORD_ENV = "SEQPLAN_MQTT_PASSWORD"
+NO_DELAY = (socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+"""Small messages go out at once: with Nagle's algorithm and delayed acknowledgements, each
+reading and each goal waited about 40 ms on loopback."""
 
 
 @dataclass(frozen=True)
@@ -244,6 +248,7 @@ class MqttSession:
             timeout=KEEPALIVE,
             tls_params=tls,
             logger=_client_log,
+            socket_options=[NO_DELAY],
         )
 
     async def _run(self) -> None:

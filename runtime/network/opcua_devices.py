@@ -5,10 +5,10 @@ drive a PLC (`seqplan serve-plant --opcua`).
 Measured variables and heartbeat counters are read-only to clients (a client that writes
 one is refused by the server, `BadUserAccessDenied`); goal variables, the fallback nodes
 and the controller's heartbeat and status are writable. What the plant reports is written
-to its nodes; what a client writes reaches the plant through a subscription of the server
-on its own writable nodes. The controller's heartbeat count goes to every driver as its
-heartbeat, and `stopped` on its status makes each driver that can take its controller-lost
-values at once. The endpoint is Basic256Sha256 with sign-and-encrypt unless a plain one is
+to its nodes; what a client writes reaches the plant as the server takes it (asyncua's
+PostWrite callback: no publishing interval in between). The controller's heartbeat count
+goes to every driver as its heartbeat, and `stopped` on its status makes each driver that
+can take its controller-lost values at once. The endpoint is Basic256Sha256 with sign-and-encrypt unless a plain one is
 asked for; with a user in the address, that user and password are the only login; with a
 trust folder, only client certificates it holds (or that its CAs signed) connect.
 """
@@ -23,10 +23,12 @@ from typing import Any
 
 import structlog
 from asyncua import ua
+from asyncua.common.callback import CallbackType
 from asyncua.crypto.permission_rules import User, UserRole
 from asyncua.crypto.truststore import TrustStore
 from asyncua.crypto.validator import CertificateValidator, CertificateValidatorOptions
 from asyncua.server.server import Server
+from asyncua.ua.attribute_ids import AttributeIds
 
 from seqplan.domains import Value
 from seqplan.model import Model, VarKind
@@ -41,8 +43,6 @@ from seqplan.runtime.network.opcua_nodes import (
 )
 
 log = structlog.get_logger("seqplan.opcua")
-
-PUBLISHING_MS = 2.0
 
 
 class _Users:
@@ -144,14 +144,7 @@ class OpcuaDevices:
             await server.write_attribute_value(ua.NodeId.from_string(node), ua.DataValue(value))
         await server.start()
         self._server = server
-        subscription = await server.create_subscription(PUBLISHING_MS, self)
-        watched = [
-            *self._goals,
-            *self._fallback_of,
-            self.nodes.controller_heartbeat,
-            self.nodes.controller_status,
-        ]
-        await subscription.subscribe_data_change([server.get_node(n) for n in watched])
+        server.subscribe_server_callback(CallbackType.PostWrite, self._written)
         self._task = asyncio.create_task(self._write_loop(server), name="opcua-plant")
 
     async def _stop_server(self) -> None:
@@ -249,9 +242,17 @@ class OpcuaDevices:
 
     # what clients wrote --------------------------------------------------------------------
 
-    def datachange_notification(self, node: Any, value: Any, _data: Any) -> None:
-        """The server's own subscription: a writable node changed."""
-        key = node.nodeid.to_string()
+    def _written(self, event: Any, _dispatcher: Any) -> None:
+        """After a client's write request (asyncua's PostWrite callback, before the answer
+        goes back): each value the server took."""
+        for item, status in zip(
+            event.request_params.NodesToWrite, event.response_params, strict=False
+        ):
+            if item.AttributeId == AttributeIds.Value and status.is_good():
+                self._changed(item.NodeId.to_string(), item.Value.Value.Value)
+
+    def _changed(self, key: str, value: Any) -> None:
+        """A writable node's new value."""
         if key == canonical(self.nodes.controller_heartbeat):
             if value:  # the initial 0 is no controller
                 for driver in self.drivers:

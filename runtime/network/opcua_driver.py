@@ -43,7 +43,7 @@ log = structlog.get_logger("seqplan.opcua")
 START_WAIT = 5.0
 """Seconds the engine's start waits for the server and the first readings."""
 BACKOFF = (0.1, 5.0)
-PUBLISHING_MS = 2.0
+PUBLISHING_MS = 1.0
 """The subscription's publishing interval: how long a change may wait on the server."""
 REQUEST_TIMEOUT = 4.0
 
