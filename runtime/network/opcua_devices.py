@@ -8,9 +8,10 @@ and the controller's heartbeat and status are writable. What the plant reports i
 to its nodes; what a client writes reaches the plant as the server takes it (asyncua's
 PostWrite callback: no publishing interval in between). The controller's heartbeat count
 goes to every driver as its heartbeat, and `stopped` on its status makes each driver that
-can take its controller-lost values at once. The endpoint is Basic256Sha256 with sign-and-encrypt unless a plain one is
-asked for; with a user in the address, that user and password are the only login; with a
-trust folder, only client certificates it holds (or that its CAs signed) connect.
+can take its controller-lost values at once. The endpoint is Basic256Sha256 with
+sign-and-encrypt unless a plain one is asked for; with a user in the address, that user and
+password are the only login; with a trust folder, only client certificates it holds (or
+that its CAs signed) connect.
 """
 
 from __future__ import annotations
