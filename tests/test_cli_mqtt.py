@@ -215,3 +215,13 @@ def test_serve_plant_on_a_port_in_use_is_bad_input(tmp_path: Path) -> None:
         )
     assert result.returncode == 2 and "Traceback" not in result.stderr, result.stderr
     assert "--opcua" in result.stderr and "cannot serve on" in result.stderr
+
+
+def test_dashboard_connect_refuses_bad_input() -> None:
+    result = seqplan("dashboard", "--connect", "mqtt://127.0.0.1/")
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    assert "--connect" in result.stderr and "the cell must be one topic level" in result.stderr
+    result = seqplan("dashboard", ASSEMBLY, "--connect", "mqtt://127.0.0.1/cell")
+    assert result.returncode == 2 and "give no MODEL" in result.stderr
+    result = seqplan("dashboard")
+    assert result.returncode == 2 and "Missing argument 'MODEL'" in result.stderr

@@ -857,7 +857,14 @@ def serve_plant(
 
 
 @cli.command()
-@click.argument("model", type=click.Path(dir_okay=False))
+@click.argument("model", type=click.Path(dir_okay=False), required=False)
+@click.option(
+    "--connect",
+    metavar="mqtt://USER@HOST[:PORT]/CELL",
+    help="Watch (and, with command rights, command) an engine that runs elsewhere, from what "
+    "it publishes on this broker; no MODEL then. The password may come from "
+    "$SEQPLAN_MQTT_PASSWORD.",
+)
 @PLANT_OPTION
 @LAYOUT_OPTION
 @FAULTS_OPTION
@@ -871,7 +878,8 @@ def serve_plant(
 @NO_JOURNAL_OPTION
 @reports_bad_input
 def dashboard(
-    model: str,
+    model: str | None,
+    connect: str | None,
     plant: str,
     layout: str | None,
     faults: str | None,
@@ -881,6 +889,15 @@ def dashboard(
     no_journal: bool,
 ) -> None:
     """Run the cell under the operator dashboard: watch, start, cancel, hold, ask why not."""
+    if connect is not None:
+        from seqplan.runtime.network.mqtt_session import parse_endpoint
+        from seqplan.tui.dashboard.remote import run_remote_dashboard
+
+        if model is not None:
+            raise click.UsageError("--connect watches an engine elsewhere: give no MODEL")
+        sys.exit(run_remote_dashboard(parse_endpoint(connect, "--connect")))
+    if model is None:
+        raise click.UsageError("Missing argument 'MODEL' (or --connect mqtt://USER@HOST/CELL)")
     from seqplan.tui.dashboard.launch import DashboardOptions, run_dashboard
 
     _refuse_clashes(plant, layout, journal, no_journal)

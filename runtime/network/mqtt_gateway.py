@@ -93,7 +93,7 @@ class MqttGateway:
         self._state_due = None
         with contextlib.suppress(RuntimeError):  # no loop: before the run
             self._last_state = asyncio.get_running_loop().time()
-        payload = json.dumps(state_data(self.engine), default=str).encode()
+        payload = json.dumps(state_data(self.engine, self.operators), default=str).encode()
         self.session.publish(self.topics.state, payload, retain=True)
 
     # in ----------------------------------------------------------------------------------
@@ -154,10 +154,13 @@ class MqttGateway:
         self.session.publish(self.topics.answer(user), json.dumps(reply).encode(), stream=True)
 
 
-def state_data(engine: Engine) -> dict[str, Any]:
-    """What a remote dashboard shows of the cell, as plain data."""
+def state_data(engine: Engine, operators: Collection[str] = ()) -> dict[str, Any]:
+    """What a remote dashboard shows of the cell, as plain data (`operators`: the users
+    whose commands are carried out)."""
     return {
         "model": engine.model.name,
+        "operators": sorted(operators),
+        "model_intentions": [i.name for i in engine.model.intentions],
         "at": engine.now(),
         "values": dict(engine.runner.state),
         "operations": {
