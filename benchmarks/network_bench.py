@@ -58,6 +58,9 @@ def echo_model(resources: int) -> str:
             "    automatic:",
             '      on: "s && !motor / motor := true"',
             '      off: "!s && motor / motor := false"',
+            "    effects:",  # the world's: the reading changes by itself (not a surprise)
+            '      rise: {do: "!s / s := true", timeout: none}',
+            '      fall: {do: "s / s := false", timeout: none}',
         ]
     return "\n".join(lines) + "\n"
 

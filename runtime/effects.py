@@ -55,6 +55,9 @@ def expected_writes(system: System, effect: CompiledTransition, start: State) ->
 
 
 def measured_writes(system: System, effect: CompiledTransition) -> frozenset[str]:
+    found = system.measured_writes.get(effect.name)
+    if found is not None:
+        return found
     model_vars = system.model.variables
     return frozenset(w for w in effect.transition.writes if model_vars[w].kind is VarKind.MEASURED)
 
@@ -181,6 +184,18 @@ def observe(
     return Observation(world, tuple(running), progress, tuple(observed), unexpected)
 
 
+def _candidates(
+    system: System, effects: tuple[CompiledTransition, ...], unexplained: set[str]
+) -> list[tuple[int, CompiledTransition]]:
+    """The effects (with their model order) that write one of the unexplained variables:
+    from the system's index when `effects` are its watched effects, else all of them."""
+    if effects is not system.watched_effects:
+        return list(enumerate(effects))
+    index = system.effects_writing
+    orders = sorted({order for v in unexplained for order in index.get(v, ())})
+    return [(order, effects[order]) for order in orders]
+
+
 def _best_new_effect(
     system: System,
     effects: tuple[CompiledTransition, ...],
@@ -195,17 +210,16 @@ def _best_new_effect(
     busy = {e.name for e in running}
     best: tuple[int, int, int] | None = None
     best_name: str | None = None
-    for order, effect in enumerate(effects):
+    for order, effect in _candidates(system, effects, unexplained):
         if effect.name in busy:
+            continue
+        writes = unexplained & measured_writes(system, effect)
+        if not writes:  # before the guard: most effects write none of the changes
             continue
         expected = expected_writes(system, effect, world)
         if expected is None:
             continue
-        explained = [
-            v
-            for v in unexplained & measured_writes(system, effect)
-            if expected.explains(v, seen_now[v])
-        ]
+        explained = [v for v in writes if expected.explains(v, seen_now[v])]
         if not explained:
             continue
         awaited = progress is not None and progress.awaited_step(effect.name) is not None

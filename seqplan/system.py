@@ -15,7 +15,7 @@ from functools import cached_property
 
 from seqplan.domains import Domain, Value
 from seqplan.expr import Binary, Const, Expr, Name, Not, Var, variables_of
-from seqplan.model import Model, Spec, Transition, TransitionKind
+from seqplan.model import Model, Spec, Transition, TransitionKind, VarKind
 
 State = Mapping[str, Value]
 Evaluator = Callable[[State], Value]
@@ -147,6 +147,28 @@ class System:
             for t in self.model.all_transitions
             if t.kind is TransitionKind.EFFECT
         )
+
+    @cached_property
+    def measured_writes(self) -> dict[str, frozenset[str]]:
+        """Each watched effect's measured writes, by its name (what the runner matches
+        readings against, at every tick)."""
+        variables = self.model.variables
+        return {
+            e.name: frozenset(
+                w for w in e.transition.writes if variables[w].kind is VarKind.MEASURED
+            )
+            for e in self.watched_effects
+        }
+
+    @cached_property
+    def effects_writing(self) -> dict[str, tuple[int, ...]]:
+        """Measured variable → the positions in `watched_effects` of the effects that write
+        it (the only ones that can explain a change of it)."""
+        found: dict[str, list[int]] = {}
+        for order, effect in enumerate(self.watched_effects):
+            for name in self.measured_writes[effect.name]:
+                found.setdefault(name, []).append(order)
+        return {name: tuple(orders) for name, orders in found.items()}
 
     @cached_property
     def spec_variables(self) -> tuple[frozenset[str], ...]:

@@ -812,7 +812,14 @@ def journal(file: str, kinds: tuple[str, ...], since: str | None, as_json: bool)
     "with the password from the address or $SEQPLAN_OPCUA_PASSWORD.",
 )
 @BINDINGS_OPTION
-@PLANT_OPTION
+@click.option(
+    "--plant",
+    type=click.Choice(["discrete", "plant2d"]),
+    default="discrete",
+    show_default=True,
+    help="The simulated cell: the discrete plant runs any model without physics; plant2d "
+    "is the 2D physics cell of the model's layout.",
+)
 @LAYOUT_OPTION
 @FAULTS_OPTION
 @SEED_OPTION

@@ -28,9 +28,10 @@ from seqplan.runtime.network.opcua_nodes import (
 
 Endpoint = MqttEndpoint | OpcuaEndpoint
 
-MIN_TICK_GAP = 0.002
-"""Seconds between two ticks of an engine on network devices, at least (`Engine`): at
-most 500 ticks a second, each taking every reading that arrived meanwhile."""
+MIN_TICK_GAP = 0.005
+"""Seconds between two ticks of an engine on network devices, at least (`Engine`): under a
+flood of readings, at most 200 ticks a second, each taking every reading that arrived
+meanwhile; a reading that comes alone waits at most that long after the last tick."""
 
 
 def plant_endpoint(plant: str, where: str = "--plant") -> Endpoint | None:
