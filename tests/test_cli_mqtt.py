@@ -126,7 +126,7 @@ def test_serve_plant_and_run_assemble_the_cell_over_opcua_seen_on_a_broker(
             "--opcua",
             f"{address}?cert={plant_pair.cert}&key={plant_pair.key}",
             "--faults",
-            "examples/assembly_cell.delays.yaml",
+            "examples/faults/assembly_cell_delays.yaml",
             "--speed",
             "5",
         ],

@@ -266,3 +266,44 @@ def test_operators_command_the_cell_over_mqtt_once_each_and_only_with_rights(
     ]
     assert picked and picked[0] >= 8.0  # held until anna released it (it is ready at 5 s)
     assert run.summary.ok and not run.violations
+
+
+def test_a_slow_consumer_of_the_engines_events_does_not_slow_the_cell(broker: Broker) -> None:
+    """An operator's client subscribes to the engine's state and events and then stops
+    reading (SIGSTOP): the broker queues for it, then drops; the cell runs as before."""
+    import signal
+    import subprocess
+
+    assert broker.authority is not None
+    reader = subprocess.Popen(
+        [
+            "mosquitto_sub",
+            "-h",
+            "127.0.0.1",
+            "-p",
+            str(broker.port),
+            "-u",
+            "anna",
+            "-P",
+            PASSWORD,
+            "--cafile",
+            str(broker.authority.ca),
+            "-q",
+            "1",
+            "-t",
+            "seqplan/cell/engine/#",
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    try:
+        broker.wait_for("New client connected", 10.0)
+        reader.send_signal(signal.SIGSTOP)
+        run = run_over_mqtt(load_model(ASSEMBLY), broker)
+        assert run.summary.ok and not run.violations
+        assert run.summary.completed_operations["send_away"] == 1
+        assert run.gateway.session.pending == 0  # every event the broker acknowledged
+    finally:
+        reader.send_signal(signal.SIGCONT)
+        reader.kill()
+        reader.wait(10)

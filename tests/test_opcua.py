@@ -20,7 +20,7 @@ from seqplan.runtime.network.opcua_nodes import (
 )
 
 ASSEMBLY = "examples/assembly_cell.yaml"
-DELAYS = Path("examples/assembly_cell.delays.yaml").read_text()
+DELAYS = Path("examples/faults/assembly_cell_delays.yaml").read_text()
 """The robot's motion longer than the frame's lift-off: a plant alone infers `moving`."""
 ROBOT_CELL = "examples/conveyor_robot.yaml"
 

@@ -18,6 +18,7 @@ from seqplan.runtime import events as ev
 from seqplan.runtime.network.mqtt_gateway import MqttGateway
 from seqplan.tui.dashboard.panels import Note, RowTable
 from seqplan.tui.dashboard.remote import RemoteCell, RemoteDashboard
+from seqplan.tui.dashboard.screens import TextScreen
 from seqplan.tui.run import build_engine
 
 ROBOT_CELL = "examples/conveyor_robot.yaml"
@@ -47,10 +48,14 @@ class Running:
         self.engine, _ = build_engine(model, (), None, seed=0, virtual=False)
         self.gateway = MqttGateway(self.engine, endpoint(broker, "controller"), operators=("anna",))
         self.answered: list[ev.CommandAnswered] = []
-        self.engine.bus.listen(
-            lambda e: self.answered.append(e) if isinstance(e, ev.CommandAnswered) else None
-        )
+        self.events: list[ev.Event] = []
+        self.engine.bus.listen(self._record)
         self.task: asyncio.Task[object] | None = None
+
+    def _record(self, event: ev.Event) -> None:
+        self.events.append(event)
+        if isinstance(event, ev.CommandAnswered):
+            self.answered.append(event)
 
     def start(self) -> None:
         self.gateway.start()
@@ -112,5 +117,14 @@ async def test_a_user_without_command_rights_sees_the_cell_read_only(
         await until(pilot, lambda: "bob (read-only)" in str(app.query_one("#r-header").render()))
         await pilot.press("p")
         assert "read-only: bob has no command rights" in note(app)
+        # why not? is for everyone: it changes nothing
+        await until(pilot, lambda: cells(app, "r-operations"))
+        app.query_one("#r-operations", RowTable).focus()
+        await pilot.press("w")
+        await until(pilot, lambda: isinstance(app.screen, TextScreen))
+        screen = app.screen
+        assert isinstance(screen, TextScreen) and screen.title_text.startswith("Why not")
+        await pilot.press("escape")
         await until(pilot, lambda: cells(app, "r-intentions")[0][0].endswith("done"))
     assert running.answered == []
+    assert any(isinstance(e, ev.Explained) for e in running.events)

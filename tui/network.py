@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from seqplan.backends.sat import SatPlanner
 from seqplan.backends.sat.operations import SatOperationPlanner
@@ -18,15 +19,10 @@ from seqplan.runtime.journal import Journal, Memory
 from seqplan.runtime.network.mqtt_driver import MqttDriver
 from seqplan.runtime.network.mqtt_gateway import MqttGateway
 from seqplan.runtime.network.mqtt_session import MqttEndpoint, parse_endpoint
-from seqplan.runtime.network.opcua_driver import OpcuaDriver
-from seqplan.runtime.network.opcua_nodes import (
-    Bindings,
-    OpcuaEndpoint,
-    load_bindings,
-    parse_opcua_endpoint,
-)
 
-Endpoint = MqttEndpoint | OpcuaEndpoint
+if TYPE_CHECKING:  # asyncua takes 0.35 s to import: only a run on OPC UA pays for it
+    from seqplan.runtime.network.opcua_nodes import Bindings, OpcuaEndpoint
+
 
 MIN_TICK_GAP = 0.005
 """Seconds between two ticks of an engine on network devices, at least (`Engine`): under a
@@ -34,7 +30,7 @@ flood of readings, at most 200 ticks a second, each taking every reading that ar
 meanwhile; a reading that comes alone waits at most that long after the last tick."""
 
 
-def plant_endpoint(plant: str, where: str = "--plant") -> Endpoint | None:
+def plant_endpoint(plant: str, where: str = "--plant") -> MqttEndpoint | OpcuaEndpoint | None:
     """The devices' address `--plant` names: `mqtt://…`, `mqtts://…`, `opc.tcp://…` (each
     may also follow `mqtt:` or `opcua:`); None for a plant in this process."""
     address = plant
@@ -44,6 +40,8 @@ def plant_endpoint(plant: str, where: str = "--plant") -> Endpoint | None:
     if address.startswith(("mqtt://", "mqtts://")):
         return parse_endpoint(address, where)
     if address.startswith("opc.tcp://"):
+        from seqplan.runtime.network.opcua_nodes import parse_opcua_endpoint
+
         return parse_opcua_endpoint(address, where)
     return None
 
@@ -52,7 +50,7 @@ def plant_endpoint(plant: str, where: str = "--plant") -> Endpoint | None:
 class NetworkPlan:
     """How a run is wired to the network (all of it checked before anything runs)."""
 
-    plant: Endpoint | None = None
+    plant: MqttEndpoint | OpcuaEndpoint | None = None
     publish: MqttEndpoint | None = None
     """The broker for the engine's state, events and commands: `--publish`, or the plant's
     own broker."""
@@ -79,12 +77,14 @@ def network_plan(
         )
     found = None
     if bindings is not None:
-        if not isinstance(endpoint, OpcuaEndpoint):
+        if endpoint is None or isinstance(endpoint, MqttEndpoint):
             raise ModelErrors.single(
                 "--bindings names OPC UA nodes: it needs --plant opc.tcp://… (MQTT topics "
                 "follow the model's names)",
                 Location("--bindings"),
             )
+        from seqplan.runtime.network.opcua_nodes import load_bindings
+
         found = load_bindings(bindings, model)
     return NetworkPlan(endpoint, broker, found)
 
@@ -93,6 +93,8 @@ def network_driver(model: Model, plan: NetworkPlan) -> Driver:
     assert plan.plant is not None
     if isinstance(plan.plant, MqttEndpoint):
         return MqttDriver(model, plan.plant)
+    from seqplan.runtime.network.opcua_driver import OpcuaDriver
+
     return OpcuaDriver(model, plan.plant, plan.bindings)
 
 

@@ -17,10 +17,10 @@ import os
 import sqlite3
 import sys
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
-from typing import IO, Any, TextIO
+from typing import IO, TYPE_CHECKING, Any, TextIO
 
 import structlog
 
@@ -45,10 +45,12 @@ from seqplan.runtime.engine import Engine, Summary
 from seqplan.runtime.event_log import EventLogger
 from seqplan.runtime.faults import FaultScript, load_faults
 from seqplan.runtime.journal import Journal, JournalError, JournalReader, Memory
-from seqplan.runtime.network.mqtt_gateway import MqttGateway
-from seqplan.tui.network import NetworkPlan, build_network_engine, gateway, network_plan
 from seqplan.tui.signals import STOP_SIGNALS, catchable, stop_reason
 from seqplan.tui.watch import ModelWatcher
+
+if TYPE_CHECKING:  # the network's libraries load only for a run that uses them
+    from seqplan.runtime.network.mqtt_gateway import MqttGateway
+    from seqplan.tui.network import NetworkPlan
 
 EXIT_INTERRUPTED = 130
 EXIT_OUTPUT_CLOSED = 141
@@ -103,8 +105,8 @@ class Prepared:
     layout: Layout | None = None
     """plant2d's layout (read against the model)."""
     plant_faults: PlantFaultScript | None = None
-    network: NetworkPlan = field(default_factory=NetworkPlan)
-    """Devices on the network, and the broker the engine is seen on."""
+    network: NetworkPlan | None = None
+    """Devices on the network, and the broker the engine is seen on (None: neither)."""
 
 
 def prepare(model: Model, options: RunOptions) -> Prepared:
@@ -132,10 +134,16 @@ def prepare(model: Model, options: RunOptions) -> Prepared:
     if not names and options.resume is None:
         names = [i.name for i in model.intentions if i.start]
     layout = plant_faults = None
-    network = network_plan(
-        model, options.plant, options.publish, options.bindings, options.operators
-    )
-    endpoint = network.plant
+    network = None
+    if options.plant not in ("discrete", "plant2d") or (
+        options.publish or options.bindings or options.operators
+    ):
+        from seqplan.tui.network import network_plan
+
+        network = network_plan(
+            model, options.plant, options.publish, options.bindings, options.operators
+        )
+    endpoint = None if network is None else network.plant
     if endpoint is not None:
         for flag, local in (
             ("--virtual", options.virtual),
@@ -287,7 +295,9 @@ def run_model(model: Model, options: RunOptions, out: IO[str] | None = None) -> 
         memory = None if options.resume is None else read_journal(options.resume).memory()
         journal = open_journal(model, options)
         plant: DiscretePlant | Plant2D | Driver
-        if prepared.network.plant is not None:
+        if prepared.network is not None and prepared.network.plant is not None:
+            from seqplan.tui.network import build_network_engine
+
             engine, plant = build_network_engine(
                 prepared.model,
                 (),
@@ -315,7 +325,11 @@ def run_model(model: Model, options: RunOptions, out: IO[str] | None = None) -> 
                 journal=journal,
                 memory=memory,
             )
-        on_broker = gateway(engine, prepared.network, options.operators)
+        on_broker = None
+        if prepared.network is not None:
+            from seqplan.tui.network import gateway
+
+            on_broker = gateway(engine, prepared.network, options.operators)
         for name in prepared.intents:  # after the gateway: it publishes their start too
             engine.start_intention(name)
         prepared.commands.attach(engine)

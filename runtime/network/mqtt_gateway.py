@@ -11,7 +11,8 @@ delivers at least once) is answered again, not carried out twice. Commands are t
 engine's own (`Engine.command`), so they are journaled and published like local ones.
 
 A command: `{"id": "7", "command": "hold", "target": "lift_frame", "why": "jam"}`
-(`values` for correct: `{"values": {"product": "s2"}}`).
+(`values` for correct: `{"values": {"product": "s2"}}`). `explain` (why not?) is answered
+for every user: it changes nothing.
 """
 
 from __future__ import annotations
@@ -30,11 +31,15 @@ from seqplan.runtime.commands import Action, Answer, Command, refused
 from seqplan.runtime.engine import Engine
 from seqplan.runtime.network.mqtt_session import MqttEndpoint, MqttSession
 from seqplan.runtime.network.wire import Topics
+from seqplan.runtime.why_not import UnknownSubject
 
 log = structlog.get_logger("seqplan.mqtt")
 
 STATE_EVERY = 0.1
 """Seconds of engine time between two state messages, at most."""
+EXPLAIN = "explain"
+"""Not an operator command: why does a transition, an operation or an intention not go on
+(`{"command": "explain", "target": "lift_frame"}`; the answer's `lines` say it)."""
 ANSWERS_KEPT = 1000
 """Answers remembered per gateway, to answer a repeated command without doing it again."""
 
@@ -114,18 +119,43 @@ class MqttGateway:
         if key[1] and key in self._answers:
             self._answer(user, self._answers[key])
             return
-        answer = self._carry_out(user, data)
-        reply = {
-            "id": data.get("id"),
-            "accepted": answer.accepted,
-            "changed": list(answer.changed),
-            "refusal": answer.refusal,
-        }
+        if data.get("command") == EXPLAIN:
+            reply = self._explain(data)
+        else:
+            answer = self._carry_out(user, data)
+            reply = {
+                "id": data.get("id"),
+                "accepted": answer.accepted,
+                "changed": list(answer.changed),
+                "refusal": answer.refusal,
+            }
         if key[1]:
             self._answers[key] = reply
             while len(self._answers) > ANSWERS_KEPT:
                 self._answers.popitem(last=False)
         self._answer(user, reply)
+
+    def _explain(self, data: dict[str, Any]) -> dict[str, Any]:
+        """Why not?, for anyone who may read the cell: it changes nothing (and is journaled
+        as an `explained` event)."""
+        target = str(data.get("target", ""))
+        try:
+            answer = self.engine.explain(target)
+        except UnknownSubject:
+            return {
+                "id": data.get("id"),
+                "accepted": False,
+                "changed": [],
+                "refusal": f"no transition, operation or intention {target!r}",
+            }
+        return {
+            "id": data.get("id"),
+            "accepted": True,
+            "changed": [],
+            "refusal": "",
+            "why": answer.data(),
+            "lines": answer.lines(),
+        }
 
     def _carry_out(self, user: str, data: dict[str, Any]) -> Answer:
         try:

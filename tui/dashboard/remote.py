@@ -3,13 +3,16 @@ that runs elsewhere, from what it publishes on its broker (`runtime.network.mqtt
 
 The panels are the cell's intentions, operations, values and log, from the engine's
 retained state (so a dashboard that connects at any time sees the cell as it is) and its
-events. Commands go on the user's own command topic and their answers come back on the
-user's answer topic, each shown when it arrives. A user the engine has not given command
-rights sees the cell read-only: the command keys say so instead of sending anything.
+events. Commands (start, cancel, hold, pause, clear, confirm, ack) go on the user's own
+command topic and their answers come back on the user's answer topic, each shown when it
+arrives; why not? is asked the same way and its answer opens as on the local dashboard. A
+user the engine has not given command rights sees the cell read-only: the command keys say
+so instead of sending anything (why not? changes nothing: everyone may ask).
 """
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import json
 from collections.abc import Callable
@@ -19,6 +22,7 @@ from rich.text import Text
 from textual.app import App, ComposeResult
 from textual.binding import Binding, BindingType
 from textual.containers import Horizontal, Vertical
+from textual.css.query import NoMatches
 
 from seqplan.domains import format_value
 from seqplan.runtime import events as ev
@@ -27,7 +31,7 @@ from seqplan.runtime.network.wire import Topics
 from seqplan.tui.dashboard.digest import Digest
 from seqplan.tui.dashboard.panels import Line, Note, RowTable
 from seqplan.tui.dashboard.rows import Row, badge
-from seqplan.tui.dashboard.screens import PickerScreen
+from seqplan.tui.dashboard.screens import PickerScreen, TextScreen
 
 REDRAW_HZ = 6.0
 
@@ -99,6 +103,10 @@ class RemoteDashboard(App[None]):
         Binding("c", "cancel", "cancel"),
         Binding("h", "hold", "hold/release"),
         Binding("p", "pause", "pause/resume"),
+        Binding("w", "why_not", "why not?"),
+        Binding("x", "clear", "clear effect"),
+        Binding("d", "confirm", "confirm maintenance"),
+        Binding("k", "ack", "ack work"),
         Binding("q", "quit", "quit"),
     ]
 
@@ -129,6 +137,10 @@ class RemoteDashboard(App[None]):
     # what it shows -------------------------------------------------------------------------
 
     def redraw(self) -> None:
+        with contextlib.suppress(NoMatches):  # the timer's last call, as the app closes
+            self._redraw()
+
+    def _redraw(self) -> None:
         state = self.cell.state
         link = "connected" if self.cell.connected else "connecting…"
         rights = "operator" if self.cell.may_command else "read-only"
@@ -168,6 +180,12 @@ class RemoteDashboard(App[None]):
         self.query_one("#r-note", Note).show(text)
 
     def _answered(self, answer: dict[str, Any]) -> None:
+        lines = answer.get("lines")
+        if answer.get("accepted") and isinstance(lines, list):  # why not?
+            why = answer.get("why", {})
+            title = f"Why not {why.get('subject', '?')}? — {why.get('status', '')}"
+            self.push_screen(TextScreen(title, [str(line) for line in lines]))
+            return
         if answer.get("accepted"):
             self._note("answer: " + ("; ".join(answer.get("changed", [])) or "accepted"))
         else:
@@ -215,6 +233,53 @@ class RemoteDashboard(App[None]):
         command = "release" if held else "hold"
         self.cell.send(command, target, "from the remote dashboard")
         self._note(f"sent: {command} {target}")
+
+    def action_why_not(self) -> None:
+        """For everyone: it changes nothing."""
+        focused = self.focused
+        table = focused.id if isinstance(focused, RowTable) else "r-operations"
+        target = self._selected(table or "r-operations")
+        if table not in ("r-intentions", "r-operations") or not target:
+            self._note("select an intention or an operation first")
+            return
+        self.cell.send("explain", target)
+        self._note(f"asked: why not {target}?")
+
+    def _pick_and_send(self, command: str, title: str, choices: list[tuple[str, str]]) -> None:
+        if not self._commanding():
+            return
+        if not choices:
+            self._note(f"nothing to {command} now")
+            return
+
+        def picked(target: str | None) -> None:
+            if target:
+                self.cell.send(command, target, "from the remote dashboard")
+                self._note(f"sent: {command} {target}")
+
+        self.push_screen(PickerScreen(title, choices), picked)
+
+    def action_clear(self) -> None:
+        failed = [str(name) for name in self.cell.state.get("failed", [])]
+        self._pick_and_send("clear", "Clear which failed effect?", [(n, n) for n in failed])
+
+    def action_confirm(self) -> None:
+        steps = {
+            str(step): f"{step} (for {op})"
+            for op, suggestion in self.cell.state.get("suggestions", {}).items()
+            for step in suggestion.get("steps", [])
+        }
+        self._pick_and_send(
+            "confirm", "Confirm which maintenance step (done by hand)?", list(steps.items())
+        )
+
+    def action_ack(self) -> None:
+        work = {
+            name: f"{name} ({resource})"
+            for resource, instruction in self.cell.digest.instructions.items()
+            for name in instruction.expected[:1]
+        }
+        self._pick_and_send("ack", "Acknowledge which work as done?", list(work.items()))
 
     def action_pause(self) -> None:
         if not self._commanding():
