@@ -225,3 +225,81 @@ def test_dashboard_connect_refuses_bad_input() -> None:
     assert result.returncode == 2 and "give no MODEL" in result.stderr
     result = seqplan("dashboard")
     assert result.returncode == 2 and "Missing argument 'MODEL'" in result.stderr
+
+
+def test_a_controller_killed_is_reported_lost_by_its_will(broker: Broker) -> None:
+    """`seqplan run` killed with SIGKILL: the broker publishes its will, the simulated
+    devices read `lost` and take their controller-lost values at once."""
+    env = {**os.environ, **broker.credentials()}
+    plant = subprocess.Popen(
+        [str(SEQPLAN), "serve-plant", ASSEMBLY, "--mqtt", broker.url("plant"), "--speed", "5"],
+        cwd=ROOT,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    controller = None
+    try:
+        assert plant.stdout is not None
+        assert plant.stdout.readline().startswith("serving assembly_cell")
+        controller = subprocess.Popen(
+            [str(SEQPLAN), "run", ASSEMBLY, "--plant", broker.url("controller"), "--no-journal"],
+            cwd=ROOT,
+            env=env,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
+        assert plant.stdout.readline().endswith("controller online\n")
+        controller.kill()
+        controller.wait(10)
+        lost = plant.stdout.readline()  # after the broker's keepalive: 1.5 × 5 s at most
+        assert lost.endswith("controller lost\n"), lost
+    finally:
+        if controller is not None and controller.poll() is None:
+            controller.kill()
+        plant.send_signal(signal.SIGTERM)
+        plant.communicate(timeout=30)
+
+
+def test_serve_plant_serves_the_plant2d_cell_over_mqtt(broker: Broker) -> None:
+    """The physics cell as the devices' side: its people read the engine's work
+    instructions from the broker, as from a local engine."""
+    env = {**os.environ, **broker.credentials()}
+    plant = subprocess.Popen(
+        [
+            str(SEQPLAN),
+            "serve-plant",
+            "examples/conveyor_robot.yaml",
+            "--plant",
+            "plant2d",
+            "--mqtt",
+            broker.url("plant"),
+            "--speed",
+            "4",
+        ],
+        cwd=ROOT,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert plant.stdout is not None
+        assert plant.stdout.readline().startswith("serving conveyor_robot")
+        result = seqplan(
+            "run",
+            "examples/conveyor_robot.yaml",
+            "--plant",
+            broker.url("controller"),
+            "--speed",
+            "4",
+            "--no-journal",
+            env=broker.credentials(),
+            timeout=180,
+        )
+        assert result.returncode == 0, (result.stdout, result.stderr)
+        assert "every intention finished" in result.stdout
+    finally:
+        plant.send_signal(signal.SIGTERM)
+        plant.communicate(timeout=30)

@@ -198,3 +198,34 @@ def test_a_plain_opcua_endpoint_only_when_asked_for() -> None:
         not plain.secure and plain.username == "ctl" and plain.url == "opc.tcp://127.0.0.1:4840/x"
     )
     assert Bindings() == Bindings({}, {})
+
+
+def test_a_server_with_a_trust_folder_refuses_a_client_certificate_it_does_not_hold(
+    tmp_path: Path,
+) -> None:
+    """`trust=FOLDER`: only the client certificates in it connect; the controller with
+    another certificate gets no session, and the engine sees every resource away."""
+    from dataclasses import replace
+
+    from certificates import opcua_pair
+
+    where = endpoints(tmp_path)
+    trusted = tmp_path / "trusted"
+    trusted.mkdir()
+    other = opcua_pair(tmp_path / "other", "someone", "urn:seqplan:someone", server=False)
+    (trusted / "someone.der").write_bytes(other.cert.read_bytes())
+    strict = replace(where, server=replace(where.server, trust=str(trusted)))
+    run = run_over_opcua(load_model(ROBOT_CELL), strict, until=12.0)
+    assert run.driver.connections == 0
+    assert not run.summary.ok
+    away = {
+        e.resource
+        for e in run.of(ev.AvailabilityChanged)
+        if isinstance(e, ev.AvailabilityChanged) and not e.available
+    }
+    assert away == {r.name for r in run.engine.model.resources}, away
+    # the controller's own certificate in the folder: it connects and the cell runs
+    assert where.client.cert is not None
+    (trusted / "controller.der").write_bytes(Path(where.client.cert).read_bytes())
+    run = run_over_opcua(load_model(ROBOT_CELL), strict)
+    assert run.driver.connections == 1 and run.summary.ok and not run.violations
