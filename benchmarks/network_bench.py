@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import asyncio
+import contextlib
 import json
 import logging
 import os
@@ -23,7 +24,7 @@ import subprocess
 import sys
 import tempfile
 import time
-from collections.abc import Mapping
+from collections.abc import AsyncIterator, Mapping
 from dataclasses import replace
 from pathlib import Path
 
@@ -119,6 +120,29 @@ async def wait_for(predicate: object, timeout: float) -> None:
         await asyncio.sleep(0.01)
 
 
+@contextlib.asynccontextmanager
+async def mqtt_cell(
+    broker: Broker, folder: Path, resources: int
+) -> AsyncIterator[tuple[Devices, MqttDevices]]:
+    """The echo model's devices served on `broker`, and its controller in a process of its
+    own, connected (the devices saw its status `online`)."""
+    model_file = folder / f"echo{resources}.yaml"
+    model_file.write_text(echo_model(resources))
+    model = load_model_text(model_file.read_text(), str(model_file))
+    devices = Devices(model)
+    endpoint = replace(parse_endpoint(broker.url("plant"), "bench"), password=PASSWORD)
+    bridge = MqttDevices(model, [devices], endpoint)
+    await bridge.start()
+    controller = start_controller(model_file, broker.url("controller"), 600, broker.credentials())
+    try:
+        await wait_for(lambda: bridge.controller_status == "online", 30)
+        yield devices, bridge
+    finally:
+        controller.terminate()
+        controller.wait(30)
+        await bridge.stop()
+
+
 async def latency(
     devices: Devices, bridge: MqttDevices | OpcuaDevices, samples: int
 ) -> list[float]:
@@ -153,20 +177,8 @@ def summary(seconds: list[float]) -> dict[str, float]:
 
 
 async def mqtt_latency(broker: Broker, folder: Path, samples: int) -> dict[str, float]:
-    model_file = folder / "echo1.yaml"
-    model_file.write_text(echo_model(1))
-    model = load_model_text(model_file.read_text(), str(model_file))
-    devices = Devices(model)
-    endpoint = replace(parse_endpoint(broker.url("plant"), "bench"), password=PASSWORD)
-    bridge = MqttDevices(model, [devices], endpoint)
-    await bridge.start()
-    controller = start_controller(model_file, broker.url("controller"), 600, broker.credentials())
-    try:
+    async with mqtt_cell(broker, folder, 1) as (devices, bridge):
         return summary(await latency(devices, bridge, samples))
-    finally:
-        controller.terminate()
-        controller.wait(30)
-        await bridge.stop()
 
 
 async def opcua_latency(folder: Path, samples: int, plant: Pair, ours: Pair) -> dict[str, float]:
@@ -195,37 +207,23 @@ async def sustained(
     broker: Broker, folder: Path, resources: int, rate: float, seconds: float
 ) -> dict[str, object]:
     """Every resource's reading toggled `rate` times a second (spread evenly), for `seconds`:
-    how many goals came back, and how late, early and late in the run."""
-    model_file = folder / f"echo{resources}.yaml"
-    model_file.write_text(echo_model(resources))
-    model = load_model_text(model_file.read_text(), str(model_file))
-    devices = Devices(model)
-    endpoint = replace(parse_endpoint(broker.url("plant"), "bench"), password=PASSWORD)
-    bridge = MqttDevices(model, [devices], endpoint)
-    await bridge.start()
-    controller = start_controller(model_file, broker.url("controller"), 600, broker.credentials())
+    how many readings got an answer of their own, and how late, early and late in the run."""
     sent: dict[str, tuple[bool, float]] = {}
     lags: list[tuple[float, float]] = []
     late: list[float] = []
+    async with mqtt_cell(broker, folder, resources) as (devices, _bridge):
+        original = devices.send_goals
 
-    def on_goals(values: Mapping[str, Value]) -> None:
-        now = time.perf_counter()
-        for name, value in values.items():
-            reading = sent.get(name.replace(".motor", ".s"))
-            if reading is not None and reading[0] == value:
-                lags.append((reading[1], now - reading[1]))
+        def recording(values: Mapping[str, Value]) -> None:
+            original(values)
+            now = time.perf_counter()
+            for name, value in values.items():
+                reading = sent.get(name.replace(".motor", ".s"))
+                if reading is not None and reading[0] == value:
+                    lags.append((reading[1], now - reading[1]))
 
-    original = devices.send_goals
-
-    def recording(values: Mapping[str, Value]) -> None:
-        original(values)
-        on_goals(values)
-
-    devices.send_goals = recording  # type: ignore[method-assign]
-    try:
-        await wait_for(lambda: bridge.controller_status == "online", 30)
-        await asyncio.sleep(1.0)
-        loop = asyncio.get_running_loop()
+        devices.send_goals = recording  # type: ignore[method-assign]
+        await asyncio.sleep(1.0)  # the controller's start-up settles
         start = time.perf_counter()
         interval = 1.0 / (rate * resources)
         count = 0
@@ -234,48 +232,32 @@ async def sustained(
             target = start + count * interval
             if target > now:
                 await asyncio.sleep(target - now)
-            i = count % resources
-            round_ = count // resources
-            value = round_ % 2 == 0
-            name = f"r{i}.s"
+            name = f"r{count % resources}.s"
+            value = (count // resources) % 2 == 0
             stamp = time.perf_counter()
             sent[name] = (value, stamp)
             late.append(stamp - target)
             devices.link.report({name: value})
             count += 1
         await asyncio.sleep(2.0)  # the last answers
-        del loop
-        early = [lag for at, lag in lags if at - start < 10]
-        last = [lag for at, lag in lags if at - start > seconds - 10]
-        return {
-            "resources": resources,
-            "updates_per_second": rate * resources,
-            "seconds": seconds,
-            "readings_sent": count,
-            "goals_answered": len(lags),
-            "first_10s": summary(early),
-            "last_10s": summary(last),
-            "sender_behind_ms_p99": ms(sorted(late)[int(0.99 * len(late))]),
-        }
-    finally:
-        controller.terminate()
-        controller.wait(30)
-        await bridge.stop()
+    early = [lag for at, lag in lags if at - start < 10]
+    last = [lag for at, lag in lags if at - start > seconds - 10]
+    return {
+        "resources": resources,
+        "updates_per_second": rate * resources,
+        "seconds": seconds,
+        "readings_sent": count,
+        "goals_answered": len(lags),
+        "first_10s": summary(early),
+        "last_10s": summary(last),
+        "sender_behind_ms_p99": ms(sorted(late)[int(0.99 * len(late))]),
+    }
 
 
 async def reconnect(broker: Broker, folder: Path) -> dict[str, float]:
-    """Kill the broker (nothing saved) and start it again: how long until a reading gets
-    its goal again, from the broker's start."""
-    model_file = folder / "echo1.yaml"
-    model_file.write_text(echo_model(1))
-    model = load_model_text(model_file.read_text(), str(model_file))
-    devices = Devices(model)
-    endpoint = replace(parse_endpoint(broker.url("plant"), "bench"), password=PASSWORD)
-    bridge = MqttDevices(model, [devices], endpoint)
-    await bridge.start()
-    controller = start_controller(model_file, broker.url("controller"), 600, broker.credentials())
-    try:
-        await wait_for(lambda: bridge.controller_status == "online", 30)
+    """Kill the broker (nothing saved), down 1 s, and start it again: how long until a
+    reading gets its goal again, from the broker's start."""
+    async with mqtt_cell(broker, folder, 1) as (devices, _bridge):
         await asyncio.sleep(1.0)
         broker.kill()
         await asyncio.sleep(1.0)
@@ -289,14 +271,7 @@ async def reconnect(broker: Broker, folder: Path) -> dict[str, float]:
         while devices.goals.get("r0.motor") != value:
             event.clear()
             await asyncio.wait_for(event.wait(), 30)
-        return {
-            "goal_after_broker_start_ms": ms(devices.times["r0.motor"] - back),
-            "controller_connections": 2.0,
-        }
-    finally:
-        controller.terminate()
-        controller.wait(30)
-        await bridge.stop()
+        return {"goal_after_broker_start_ms": ms(devices.times["r0.motor"] - back)}
 
 
 async def main(quick: bool, folder: Path, pairs: tuple[Pair, Pair]) -> dict[str, object]:

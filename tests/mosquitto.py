@@ -160,6 +160,27 @@ class Broker:
         self.stop()
         self.start()
 
+    def subscriber(self, user: str, topic: str, *more: str) -> list[str]:
+        """A `mosquitto_sub` command line for `user` on `topic`, over TLS (`more`: its other
+        options, like `-C 1`)."""
+        assert self.authority is not None
+        return [
+            "mosquitto_sub",
+            "-h",
+            "127.0.0.1",
+            "-p",
+            str(self.port),
+            "-u",
+            user,
+            "-P",
+            PASSWORD,
+            "--cafile",
+            str(self.authority.ca),
+            "-t",
+            topic,
+            *more,
+        ]
+
     def credentials(self) -> Mapping[str, str]:
         """The environment a seqplan process needs for its password."""
         return {"SEQPLAN_MQTT_PASSWORD": PASSWORD}

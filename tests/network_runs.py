@@ -12,6 +12,7 @@ from __future__ import annotations
 import asyncio
 from collections.abc import Callable, Coroutine, Mapping, Sequence
 from dataclasses import dataclass, field, replace
+from typing import Any
 
 from mosquitto import PASSWORD, Broker
 
@@ -39,18 +40,25 @@ def endpoint(broker: Broker, user: str, cell: str = "cell") -> MqttEndpoint:
 
 
 @dataclass
-class NetworkRun:
+class Run:
+    """A run over the network: its engine, plant and summary, every event, and every
+    specification violated in a state it passed through (time, name)."""
+
     engine: Engine
-    driver: MqttDriver
-    gateway: MqttGateway
-    devices: MqttDevices
     plant: DiscretePlant
     summary: Summary
     events: list[ev.Event]
-    violations: list[tuple[float, str]] = field(default_factory=list)
+    violations: list[tuple[float, str]]
 
     def of(self, kind: type[ev.Event]) -> list[ev.Event]:
         return [e for e in self.events if isinstance(e, kind)]
+
+
+@dataclass
+class NetworkRun(Run):
+    driver: MqttDriver
+    gateway: MqttGateway
+    devices: MqttDevices
 
     def operation_changes(self, operation: str) -> list[tuple[str, str]]:
         return [
@@ -61,6 +69,34 @@ class NetworkRun:
 
 
 Action = Callable[["Cell"], object]
+
+
+def record(
+    engine: Engine,
+    when: Sequence[tuple[Callable[[ev.Event], bool], Callable[[Any], object]]],
+    cell: object,
+) -> tuple[list[ev.Event], list[tuple[float, str]]]:
+    """Every event of the run, and every (time, specification) violated in a state it
+    passed through; each `when` action called once, at the first event it accepts."""
+    recorded: list[ev.Event] = []
+    violations: list[tuple[float, str]] = []
+    system = System(engine.model)
+    current: dict[str, Value] = dict(engine.runner.state)
+    pending = list(when)
+
+    def listener(event: ev.Event) -> None:
+        recorded.append(event)
+        if isinstance(event, ev.StateChanged):
+            current.update(event.changes)
+            for spec in system.violated_specs(current):
+                violations.append((event.at, spec.name))
+        for entry in list(pending):
+            if entry[0](event):
+                pending.remove(entry)
+                entry[1](cell)
+
+    engine.bus.listen(listener)
+    return recorded, violations
 
 
 @dataclass
@@ -103,26 +139,8 @@ def run_over_mqtt(
     engine, driver = build_network_engine(model, (), plan)
     on_broker = gateway(engine, plan, operators)
     assert isinstance(driver, MqttDriver) and on_broker is not None
-    recorded: list[ev.Event] = []
-    system = System(model)
-    violations: list[tuple[float, str]] = []
-    current: dict[str, Value] = dict(engine.runner.state)
     cell = Cell(engine, devices, plant, broker)
-    pending = list(when)
-
-    def record(event: ev.Event) -> None:
-        recorded.append(event)
-        if isinstance(event, ev.StateChanged):
-            current.update(event.changes)
-            for spec in system.violated_specs(current):
-                violations.append((event.at, spec.name))
-        for entry in list(pending):
-            predicate, action = entry
-            if predicate(event):
-                pending.remove(entry)
-                action(cell)
-
-    engine.bus.listen(record)
+    recorded, violations = record(engine, when, cell)
     for name in intents:
         engine.start_intention(name)
 
@@ -141,7 +159,7 @@ def run_over_mqtt(
     loop = scaled_event_loop(SPEED)
     with asyncio.Runner(loop_factory=lambda: loop) as runner:
         summary = runner.run(main())
-    return NetworkRun(engine, driver, on_broker, devices, plant, summary, recorded, violations)
+    return NetworkRun(engine, plant, summary, recorded, violations, driver, on_broker, devices)
 
 
 def states_of(run: NetworkRun) -> list[Mapping[str, Value]]:

@@ -13,9 +13,9 @@ from pathlib import Path
 
 from certificates import opcua_pair
 from mosquitto import PASSWORD, free_port
+from network_runs import Run, record
 
 from seqplan.backends.guards import guarded
-from seqplan.domains import Value
 from seqplan.model import Model
 from seqplan.runtime import events as ev
 from seqplan.runtime.clock import scaled_event_loop
@@ -25,7 +25,6 @@ from seqplan.runtime.faults import load_faults_text
 from seqplan.runtime.network.opcua_devices import OpcuaDevices
 from seqplan.runtime.network.opcua_driver import OpcuaDriver
 from seqplan.runtime.network.opcua_nodes import Bindings, OpcuaEndpoint
-from seqplan.system import System
 from seqplan.tui.network import NetworkPlan, build_network_engine
 
 SPEED = 5.0
@@ -53,17 +52,9 @@ def endpoints(folder: Path, *, secure: bool = True, user: str = "controller") ->
 
 
 @dataclass
-class OpcuaRun:
-    engine: Engine
+class OpcuaRun(Run):
     driver: OpcuaDriver
     devices: OpcuaDevices
-    plant: DiscretePlant
-    summary: Summary
-    events: list[ev.Event]
-    violations: list[tuple[float, str]] = field(default_factory=list)
-
-    def of(self, kind: type[ev.Event]) -> list[ev.Event]:
-        return [e for e in self.events if isinstance(e, kind)]
 
 
 @dataclass
@@ -96,25 +87,8 @@ def run_over_opcua(
     devices = OpcuaDevices(model, [plant], where.server, bindings)
     engine, driver = build_network_engine(model, (), NetworkPlan(where.client, None, bindings))
     assert isinstance(driver, OpcuaDriver)
-    recorded: list[ev.Event] = []
-    system = System(model)
-    violations: list[tuple[float, str]] = []
-    current: dict[str, Value] = dict(engine.runner.state)
     cell = Cell(engine, devices, plant)
-    pending = list(when)
-
-    def record(event: ev.Event) -> None:
-        recorded.append(event)
-        if isinstance(event, ev.StateChanged):
-            current.update(event.changes)
-            for spec in system.violated_specs(current):
-                violations.append((event.at, spec.name))
-        for entry in list(pending):
-            if entry[0](event):
-                pending.remove(entry)
-                entry[1](cell)
-
-    engine.bus.listen(record)
+    recorded, violations = record(engine, when, cell)
 
     async def main() -> Summary:
         loop = asyncio.get_running_loop()
@@ -130,4 +104,4 @@ def run_over_opcua(
     loop = scaled_event_loop(SPEED)
     with asyncio.Runner(loop_factory=lambda: loop) as runner:
         summary = runner.run(main())
-    return OpcuaRun(engine, driver, devices, plant, summary, recorded, violations)
+    return OpcuaRun(engine, plant, summary, recorded, violations, driver, devices)

@@ -8,7 +8,6 @@ import json
 import os
 import signal
 import subprocess
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -19,26 +18,23 @@ from mosquitto import Broker
 ASSEMBLY = "examples/assembly_cell.yaml"
 
 
-@pytest.fixture
-def broker(tmp_path: Path) -> Iterator[Broker]:
-    found = Broker(tmp_path / "mosquitto")
-    found.start()
-    yield found
-    found.stop()
-
-
-def test_serve_plant_and_run_assemble_the_cell_over_mqtt(broker: Broker, tmp_path: Path) -> None:
-    """The plant in one process, the engine in another, TLS, passwords from the
-    environment, the ACL's users; the engine's last state stays retained on the broker."""
-    env = {**os.environ, **broker.credentials()}
-    plant = subprocess.Popen(
-        [str(SEQPLAN), "serve-plant", ASSEMBLY, "--mqtt", broker.url("plant"), "--speed", "5"],
+def serve_plant(env: dict[str, str], *args: str) -> subprocess.Popen[str]:
+    """`seqplan ARGS` (a serve-plant) as a process of its own, its output read by the test."""
+    return subprocess.Popen(
+        [str(SEQPLAN), *args],
         cwd=ROOT,
         env=env,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
     )
+
+
+def test_serve_plant_and_run_assemble_the_cell_over_mqtt(broker: Broker, tmp_path: Path) -> None:
+    """The plant in one process, the engine in another, TLS, passwords from the
+    environment, the ACL's users; the engine's last state stays retained on the broker."""
+    env = {**os.environ, **broker.credentials()}
+    plant = serve_plant(env, "serve-plant", ASSEMBLY, "--mqtt", broker.url("plant"), "--speed", "5")
     try:
         assert plant.stdout is not None
         first = plant.stdout.readline()
@@ -118,23 +114,16 @@ def test_serve_plant_and_run_assemble_the_cell_over_opcua_seen_on_a_broker(
     ours = opcua_pair(tmp_path, "controller", "urn:seqplan:controller", server=False)
     address = f"opc.tcp://controller@127.0.0.1:{free_port()}/seqplan/"
     env = {**os.environ, "SEQPLAN_OPCUA_PASSWORD": "plc-password", **broker.credentials()}
-    plant = subprocess.Popen(
-        [
-            str(SEQPLAN),
-            "serve-plant",
-            ASSEMBLY,
-            "--opcua",
-            f"{address}?cert={plant_pair.cert}&key={plant_pair.key}",
-            "--faults",
-            "examples/faults/assembly_cell_delays.yaml",
-            "--speed",
-            "5",
-        ],
-        cwd=ROOT,
-        env=env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
+    plant = serve_plant(
+        env,
+        "serve-plant",
+        ASSEMBLY,
+        "--opcua",
+        f"{address}?cert={plant_pair.cert}&key={plant_pair.key}",
+        "--faults",
+        "examples/faults/assembly_cell_delays.yaml",
+        "--speed",
+        "5",
     )
     try:
         assert plant.stdout is not None
@@ -169,27 +158,8 @@ def test_serve_plant_and_run_assemble_the_cell_over_opcua_seen_on_a_broker(
 
 def _retained_state(broker: Broker) -> dict[str, Any]:
     """The engine's retained state, as an operator (anna) reads it with mosquitto_sub."""
-    assert broker.authority is not None
     state = subprocess.run(
-        [
-            "mosquitto_sub",
-            "-h",
-            "127.0.0.1",
-            "-p",
-            str(broker.port),
-            "-u",
-            "anna",
-            "-P",
-            broker.credentials()["SEQPLAN_MQTT_PASSWORD"],
-            "--cafile",
-            str(broker.authority.ca),
-            "-t",
-            "seqplan/cell/engine/state",
-            "-C",
-            "1",
-            "-W",
-            "10",
-        ],
+        broker.subscriber("anna", "seqplan/cell/engine/state", "-C", "1", "-W", "10"),
         capture_output=True,
         text=True,
         check=True,
@@ -231,14 +201,7 @@ def test_a_controller_killed_is_reported_lost_by_its_will(broker: Broker) -> Non
     """`seqplan run` killed with SIGKILL: the broker publishes its will, the simulated
     devices read `lost` and take their controller-lost values at once."""
     env = {**os.environ, **broker.credentials()}
-    plant = subprocess.Popen(
-        [str(SEQPLAN), "serve-plant", ASSEMBLY, "--mqtt", broker.url("plant"), "--speed", "5"],
-        cwd=ROOT,
-        env=env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
+    plant = serve_plant(env, "serve-plant", ASSEMBLY, "--mqtt", broker.url("plant"), "--speed", "5")
     controller = None
     try:
         assert plant.stdout is not None
@@ -266,23 +229,16 @@ def test_serve_plant_serves_the_plant2d_cell_over_mqtt(broker: Broker) -> None:
     """The physics cell as the devices' side: its people read the engine's work
     instructions from the broker, as from a local engine."""
     env = {**os.environ, **broker.credentials()}
-    plant = subprocess.Popen(
-        [
-            str(SEQPLAN),
-            "serve-plant",
-            "examples/conveyor_robot.yaml",
-            "--plant",
-            "plant2d",
-            "--mqtt",
-            broker.url("plant"),
-            "--speed",
-            "4",
-        ],
-        cwd=ROOT,
-        env=env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
+    plant = serve_plant(
+        env,
+        "serve-plant",
+        "examples/conveyor_robot.yaml",
+        "--plant",
+        "plant2d",
+        "--mqtt",
+        broker.url("plant"),
+        "--speed",
+        "4",
     )
     try:
         assert plant.stdout is not None

@@ -5,11 +5,9 @@ duplicated and reordered messages, writers the ACL refuses, operators' commands.
 from __future__ import annotations
 
 import json
-from collections.abc import Iterator, Mapping, Sequence
-from pathlib import Path
+from collections.abc import Mapping, Sequence
 
 import aiomqtt
-import pytest
 from mosquitto import PASSWORD, Broker
 from network_runs import Cell, endpoint, run_over_mqtt, states_of
 
@@ -19,14 +17,6 @@ from seqplan.runtime.network.wire import Topics
 
 ASSEMBLY = "examples/assembly_cell.yaml"
 ROBOT_CELL = "examples/conveyor_robot.yaml"
-
-
-@pytest.fixture
-def broker(tmp_path: Path) -> Iterator[Broker]:
-    found = Broker(tmp_path / "mosquitto")
-    found.start()
-    yield found
-    found.stop()
 
 
 def test_the_assembly_cell_runs_end_to_end_over_mqtt_with_tls_and_acls(broker: Broker) -> None:
@@ -274,25 +264,8 @@ def test_a_slow_consumer_of_the_engines_events_does_not_slow_the_cell(broker: Br
     import signal
     import subprocess
 
-    assert broker.authority is not None
     reader = subprocess.Popen(
-        [
-            "mosquitto_sub",
-            "-h",
-            "127.0.0.1",
-            "-p",
-            str(broker.port),
-            "-u",
-            "anna",
-            "-P",
-            PASSWORD,
-            "--cafile",
-            str(broker.authority.ca),
-            "-q",
-            "1",
-            "-t",
-            "seqplan/cell/engine/#",
-        ],
+        broker.subscriber("anna", "seqplan/cell/engine/#", "-q", "1"),
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
     )

@@ -4,8 +4,7 @@ ACL), beside an engine that publishes its state and events there (Pilot drives t
 from __future__ import annotations
 
 import asyncio
-from collections.abc import AsyncIterator, Callable, Iterator
-from pathlib import Path
+from collections.abc import AsyncIterator, Callable
 
 import pytest
 from mosquitto import Broker
@@ -22,14 +21,6 @@ from seqplan.tui.dashboard.screens import TextScreen
 from seqplan.tui.run import build_engine
 
 ROBOT_CELL = "examples/conveyor_robot.yaml"
-
-
-@pytest.fixture
-def broker(tmp_path: Path) -> Iterator[Broker]:
-    found = Broker(tmp_path / "mosquitto")
-    found.start()
-    yield found
-    found.stop()
 
 
 async def until(pilot: Pilot[None], condition: Callable[[], object], seconds: float = 20) -> None:

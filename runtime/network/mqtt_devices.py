@@ -27,15 +27,13 @@ from seqplan.model import Model, VarKind
 from seqplan.runtime import events as ev
 from seqplan.runtime.drivers import Driver
 from seqplan.runtime.network.mqtt_session import MqttEndpoint, MqttSession
+from seqplan.runtime.network.refusals import Refusals
 from seqplan.runtime.network.wire import (
     LOST,
     STOPPED,
-    Sequencer,
+    Inbox,
     Stamper,
     Topics,
-    WireError,
-    checked_value,
-    decode,
     variable_topics,
 )
 
@@ -56,14 +54,16 @@ class MqttDevices:
         self.model = model
         self.drivers = tuple(drivers)
         self.topics = Topics(endpoint.cell)
-        self.sequencer = Sequencer()
         self.controller_status = ""
         """The controller's last status: online, stopped, lost, or "" before any."""
-        self.refused: list[str] = []
+        self.refused = Refusals("seqplan.mqtt", "mqtt_message_refused")
         self.on_status: Callable[[str], None] | None = None
         """Told each new controller status."""
         self._stamper = Stamper()
-        self._goals = variable_topics(model, self.topics, VarKind.GOAL)
+        self._inbox = Inbox(
+            model, variable_topics(model, self.topics, VarKind.GOAL), self.refused, "goal"
+        )
+        self.sequencer = self._inbox.sequencer
         self._driver_of = {r: d for d in self.drivers for r in d.resources}
         self._readings: dict[str, Value] = {}
         self._listeners: list[Callable[[object], None]] = []
@@ -140,18 +140,12 @@ class MqttDevices:
         if topic in (self.topics.state, self.topics.events):
             self._engine(topic, payload)
             return
-        target = self._goals.get(topic)
-        if target is None:
-            self._refuse(topic, "not a goal variable of the resource the topic names")
+        taken = self._inbox.take(topic, payload)
+        if taken is None:
             return
-        try:
-            received = decode(payload)
-            value = checked_value(self.model, target.variable, received.value)
-        except WireError as error:
-            self._refuse(topic, str(error))
-            return
+        target, value, newer = taken
         serving = self._driver_of.get(target.resource)
-        if serving is not None and self.sequencer.accept(topic, received.stamp):
+        if serving is not None and newer:
             serving.send_goals({target.variable: value})
 
     def _engine(self, topic: str, payload: bytes) -> None:
@@ -184,7 +178,7 @@ class MqttDevices:
         try:
             status = str(json.loads(payload).get("status", ""))
         except (ValueError, AttributeError):
-            self._refuse(self.topics.controller_status, "not a status message")
+            self.refused.add(self.topics.controller_status, "not a status message")
             return
         changed = status != self.controller_status
         self.controller_status = status
@@ -196,8 +190,3 @@ class MqttDevices:
                 gone = getattr(driver, "controller_gone", None)
                 if gone is not None:
                     gone()
-
-    def _refuse(self, topic: str, why: str) -> None:
-        log.warning("mqtt_message_refused", topic=topic, why=why)
-        self.refused.append(f"{topic}: {why}")
-        del self.refused[:-100]

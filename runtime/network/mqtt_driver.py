@@ -25,17 +25,15 @@ from seqplan.domains import Value
 from seqplan.model import Model, VarKind
 from seqplan.runtime.drivers import ControllerLink
 from seqplan.runtime.network.mqtt_session import MqttEndpoint, MqttSession
+from seqplan.runtime.network.refusals import Refusals
 from seqplan.runtime.network.wire import (
     CONTROLLER,
     LOST,
     ONLINE,
     STOPPED,
-    Sequencer,
+    Inbox,
     Stamper,
     Topics,
-    WireError,
-    checked_value,
-    decode,
     variable_topics,
 )
 
@@ -43,7 +41,6 @@ log = structlog.get_logger("seqplan.mqtt")
 
 START_WAIT = 5.0
 """Seconds the engine's start waits for the broker and the devices' retained readings."""
-REFUSALS_KEPT = 100
 
 
 def status_payload(status: str) -> bytes:
@@ -58,11 +55,13 @@ class MqttDriver:
         self.endpoint = endpoint
         self.topics = Topics(endpoint.cell)
         self.resources = tuple(r.name for r in model.resources)
-        self.refused: list[str] = []
+        self.refused = Refusals("seqplan.mqtt", "mqtt_message_refused")
         """The newest messages refused, and why (also logged)."""
-        self.sequencer = Sequencer()
         self._stamper = Stamper()
-        self._measured = variable_topics(model, self.topics, VarKind.MEASURED)
+        self._inbox = Inbox(
+            model, variable_topics(model, self.topics, VarKind.MEASURED), self.refused, "measured"
+        )
+        self.sequencer = self._inbox.sequencer
         self._heartbeats = {self.topics.heartbeat(r): r for r in self.resources}
         self._goals: dict[str, Value] = {}
         self._link: ControllerLink | None = None
@@ -133,21 +132,10 @@ class MqttDriver:
         if resource is not None:
             link.alive(resource)
             return
-        target = self._measured.get(topic)
-        if target is None:
-            self._refuse(topic, "not a measured variable of the resource the topic names")
+        taken = self._inbox.take(topic, payload)
+        if taken is None:
             return
-        try:
-            received = decode(payload)
-            value = checked_value(self.model, target.variable, received.value)
-        except WireError as error:
-            self._refuse(topic, str(error))
-            return
-        if self.sequencer.accept(topic, received.stamp):
+        target, value, newer = taken
+        if newer:
             link.report({target.variable: value})
         link.alive(target.resource)
-
-    def _refuse(self, topic: str, why: str) -> None:
-        log.warning("mqtt_message_refused", topic=topic, why=why)
-        self.refused.append(f"{topic}: {why}")
-        del self.refused[:-REFUSALS_KEPT]

@@ -17,17 +17,15 @@ import asyncio
 import contextlib
 import itertools
 import logging
-import os
 import socket
 from collections import OrderedDict
 from collections.abc import Awaitable, Callable, Iterable
 from dataclasses import dataclass
-from urllib.parse import parse_qs, unquote, urlsplit
 
 import aiomqtt
 import structlog
 
-from seqplan.errors import Location, ModelErrors
+from seqplan.runtime.network.addresses import check_files, read_address
 
 log = structlog.get_logger("seqplan.mqtt")
 _client_log = logging.getLogger("seqplan.mqtt.client")
@@ -74,46 +72,32 @@ class MqttEndpoint:
 def parse_endpoint(text: str, where: str) -> MqttEndpoint:
     """`text` as an endpoint; bad input is `ModelErrors` located at `where` (the option).
     The password may also come from `$SEQPLAN_MQTT_PASSWORD`, to keep it off command lines."""
-
-    def bad(problem: str) -> ModelErrors:
-        return ModelErrors.single(
-            f"{problem}; expected mqtt://[USER[:PASSWORD]@]HOST[:PORT]/CELL "
-            "(mqtts:// for TLS, ?ca=FILE&cert=FILE&key=FILE for its certificates)",
-            Location(where, None, None, text, 1, max(1, len(text))),
-        )
-
-    parts = urlsplit(text)
-    if parts.scheme not in ("mqtt", "mqtts"):
-        raise bad(f"'{text}' is not an MQTT address")
-    try:
-        port = parts.port
-    except ValueError:
-        raise bad("the port is not a number from 1 to 65535") from None
-    if not parts.hostname:
-        raise bad("no broker host")
-    cell = parts.path.strip("/")
+    address, bad = read_address(
+        text,
+        where,
+        schemes=("mqtt", "mqtts"),
+        what="an MQTT address",
+        expected="mqtt://[USER[:PASSWORD]@]HOST[:PORT]/CELL (mqtts:// for TLS, "
+        "?ca=FILE&cert=FILE&key=FILE for its certificates)",
+        options=("ca", "cert", "key"),
+        password_env=PASSWORD_ENV,
+    )
+    cell = address.parts.path.strip("/")
     if not cell or "/" in cell or any(c in cell for c in "+#"):
         raise bad("the cell must be one topic level, the path of the address")
-    query = {k: v[-1] for k, v in parse_qs(parts.query).items()}
-    unknown = sorted(set(query) - {"ca", "cert", "key"})
-    if unknown:
-        raise bad(f"unknown option {unknown[0]!r} (known: ca, cert, key)")
-    tls = parts.scheme == "mqtts"
+    query = address.query
+    tls = address.parts.scheme == "mqtts"
     if not tls and query:
         raise bad("certificates are for mqtts:// addresses")
-    for name in ("ca", "cert", "key"):
-        path = query.get(name)
-        if path is not None and not os.path.isfile(path):
-            raise bad(f"the {name} file {path} does not exist")
+    check_files(address, bad, ("ca", "cert", "key"))
     if ("cert" in query) != ("key" in query):
         raise bad("a client certificate needs both cert and key")
-    password = unquote(parts.password) if parts.password else os.environ.get(PASSWORD_ENV)
     return MqttEndpoint(
-        host=parts.hostname,
-        port=port or (8883 if tls else 1883),
+        host=address.host,
+        port=address.port or (8883 if tls else 1883),
         cell=cell,
-        username=unquote(parts.username) if parts.username else None,
-        password=password if parts.username else None,
+        username=address.username,
+        password=address.password,
         tls=tls,
         ca=query.get("ca"),
         cert=query.get("cert"),

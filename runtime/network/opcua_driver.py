@@ -37,6 +37,7 @@ from seqplan.runtime.network.opcua_nodes import (
     from_wire,
     variant,
 )
+from seqplan.runtime.network.refusals import Refusals
 
 log = structlog.get_logger("seqplan.opcua")
 
@@ -81,7 +82,7 @@ class OpcuaDriver:
         self.nodes = NodeMap(model, bindings)
         self.resources = tuple(r.name for r in model.resources)
         self.connections = 0
-        self.refused: list[str] = []
+        self.refused = Refusals("seqplan.opcua", "opcua_refused")
         self._application_uri = application_uri
         self._measured = {
             canonical(node): name for name, node in self.nodes.of_kind(VarKind.MEASURED).items()
@@ -199,7 +200,7 @@ class OpcuaDriver:
                 if self._writes.get(node) is value:
                     del self._writes[node]
                 if not result.is_good():
-                    self._refuse(node, f"the server refused the write: {result.name}")
+                    self.refused.add(node, f"the server refused the write: {result.name}")
             if not self._writes:
                 self._empty.set()
 
@@ -218,7 +219,7 @@ class OpcuaDriver:
             return
         checked = from_wire(self.model, name, value)
         if checked is None:
-            self._refuse(key, f"{value!r} is not a value of {name}")
+            self.refused.add(key, f"{value!r} is not a value of {name}")
             return
         link.report({name: checked})
         resource = self.model.variables[name].resource
@@ -227,8 +228,3 @@ class OpcuaDriver:
         self._seen.add(key)
         if len(self._seen) == len(self._measured):
             self._all_seen.set()
-
-    def _refuse(self, node: str, why: str) -> None:
-        log.warning("opcua_refused", node=node, why=why)
-        self.refused.append(f"{node}: {why}")
-        del self.refused[:-100]

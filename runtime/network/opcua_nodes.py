@@ -19,15 +19,16 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
-from urllib.parse import parse_qs, unquote, urlsplit, urlunsplit
+from urllib.parse import urlunsplit
 
 from asyncua import ua
 from asyncua.ua.uaerrors import UaStringParsingError
 from ruamel.yaml.comments import CommentedMap
 
 from seqplan.domains import BoolDomain, RangeDomain, Value
-from seqplan.errors import Location, ModelErrors
+from seqplan.errors import Location
 from seqplan.model import Model, VarKind
+from seqplan.runtime.network.addresses import check_files, read_address
 from seqplan.runtime.script_reader import ScriptReader, parse_script, read_script
 
 logging.getLogger("asyncua").setLevel(logging.CRITICAL)
@@ -66,28 +67,17 @@ class OpcuaEndpoint:
 
 def parse_opcua_endpoint(text: str, where: str) -> OpcuaEndpoint:
     """`text` as an endpoint; bad input is `ModelErrors` located at `where`."""
-
-    def bad(problem: str) -> ModelErrors:
-        return ModelErrors.single(
-            f"{problem}; expected opc.tcp://[USER[:PASSWORD]@]HOST:PORT[/PATH]"
-            "?cert=FILE&key=FILE[&server_cert=FILE] (or ?security=none for a plain endpoint)",
-            Location(where, None, None, text, 1, max(1, len(text))),
-        )
-
-    parts = urlsplit(text)
-    if parts.scheme != "opc.tcp":
-        raise bad(f"'{text}' is not an OPC UA address")
-    try:
-        port = parts.port
-    except ValueError:
-        raise bad("the port is not a number from 1 to 65535") from None
-    if not parts.hostname:
-        raise bad("no server host")
-    query = {k: v[-1] for k, v in parse_qs(parts.query).items()}
-    known = {"cert", "key", "server_cert", "trust", "security"}
-    unknown = sorted(set(query) - known)
-    if unknown:
-        raise bad(f"unknown option {unknown[0]!r} (known: {', '.join(sorted(known))})")
+    address, bad = read_address(
+        text,
+        where,
+        schemes=("opc.tcp",),
+        what="an OPC UA address",
+        expected="opc.tcp://[USER[:PASSWORD]@]HOST:PORT[/PATH]?cert=FILE&key=FILE"
+        "[&server_cert=FILE] (or ?security=none for a plain endpoint)",
+        options=("cert", "key", "server_cert", "trust", "security"),
+        password_env=PASSWORD_ENV,
+    )
+    query = address.query
     security = query.get("security", SECURE)
     if security not in (SECURE, PLAIN):
         raise bad(f"security is {SECURE} (the default) or {PLAIN}, not {security!r}")
@@ -96,19 +86,14 @@ def parse_opcua_endpoint(text: str, where: str) -> OpcuaEndpoint:
         raise bad("a secure endpoint needs this side's certificate: ?cert=FILE&key=FILE")
     if not secure and set(query) - {"security"}:
         raise bad("certificates are for a secure endpoint (not with security=none)")
-    for name in ("cert", "key", "server_cert"):
-        path = query.get(name)
-        if path is not None and not os.path.isfile(path):
-            raise bad(f"the {name} file {path} does not exist")
+    check_files(address, bad, ("cert", "key", "server_cert"))
     if "trust" in query and not os.path.isdir(query["trust"]):
         raise bad(f"the trust folder {query['trust']} does not exist")
-    host = parts.hostname
-    netloc = f"{host}:{port}" if port else host
-    password = unquote(parts.password) if parts.password else os.environ.get(PASSWORD_ENV)
+    netloc = f"{address.host}:{address.port}" if address.port else address.host
     return OpcuaEndpoint(
-        url=urlunsplit(("opc.tcp", netloc, parts.path, "", "")),
-        username=unquote(parts.username) if parts.username else None,
-        password=password if parts.username else None,
+        url=urlunsplit(("opc.tcp", netloc, address.parts.path, "", "")),
+        username=address.username,
+        password=address.password,
         secure=secure,
         cert=query.get("cert"),
         key=query.get("key"),

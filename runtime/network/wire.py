@@ -25,11 +25,13 @@ from __future__ import annotations
 
 import json
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
 from seqplan.domains import Value
 from seqplan.model import Model, VarKind
+from seqplan.runtime.network.refusals import Refusals
 
 PREFIX = "seqplan"
 CONTROLLER = "controller"
@@ -180,3 +182,39 @@ def checked_value(model: Model, name: str, value: object) -> Value:
     if not isinstance(value, bool | int | str) or not domain.contains(value):
         raise WireError(f"{value!r} is not a value of {name} ({domain})")
     return value
+
+
+def stamped_value(model: Model, target: VariableTopic, payload: bytes) -> tuple[Value, Stamp]:
+    """The payload's value for `target`, checked against its domain, and its stamp;
+    `WireError` saying what is wrong otherwise."""
+    received = decode(payload)
+    return checked_value(model, target.variable, received.value), received.stamp
+
+
+class Inbox:
+    """A receiver's variable topics: which topic is which variable, in what order their
+    values were applied, and what was refused (`what`: "measured" or "goal", in words)."""
+
+    def __init__(
+        self, model: Model, topics: Mapping[str, VariableTopic], refused: Refusals, what: str
+    ) -> None:
+        self.model = model
+        self.topics = topics
+        self.refused = refused
+        self.sequencer = Sequencer()
+        self._what = what
+
+    def take(self, topic: str, payload: bytes) -> tuple[VariableTopic, Value, bool] | None:
+        """The variable, its value and whether it is newer than the last one applied; None
+        (refused and logged) for a topic that is not a variable of the resource it names,
+        or a payload that is not a value of it."""
+        target = self.topics.get(topic)
+        if target is None:
+            self.refused.add(topic, f"not a {self._what} variable of the resource the topic names")
+            return None
+        try:
+            value, stamp = stamped_value(self.model, target, payload)
+        except WireError as error:
+            self.refused.add(topic, str(error))
+            return None
+        return target, value, self.sequencer.accept(topic, stamp)
