@@ -17,7 +17,7 @@ from seqplan.runtime import events as ev
 from seqplan.runtime.network.mqtt_gateway import MqttGateway
 from seqplan.tui.dashboard.panels import Note, RowTable
 from seqplan.tui.dashboard.remote import RemoteCell, RemoteDashboard
-from seqplan.tui.dashboard.screens import TextScreen
+from seqplan.tui.dashboard.screens import AskScreen, TextScreen
 from seqplan.tui.run import build_engine
 
 ROBOT_CELL = "examples/conveyor_robot.yaml"
@@ -89,6 +89,15 @@ async def test_an_operator_watches_and_pauses_the_cell_from_a_remote_dashboard(
         assert running.answered[-1].by == "anna" and running.answered[-1].accepted
         await until(pilot, lambda: "answer:" in note(app))
         await until(pilot, lambda: app.cell.state.get("paused"))
+        # a correction of a reading is refused by the engine, and the refusal shown
+        table = app.query_one("#r-values", RowTable)
+        table.focus()
+        table.move_cursor(row=[r.key for r in table.shown].index("conveyor.s1"))
+        await pilot.press("e")
+        await until(pilot, lambda: isinstance(app.screen, AskScreen))
+        await pilot.press("ctrl+a", "f", "a", "l", "s", "e", "enter")
+        await until(pilot, lambda: "refused:" in note(app))
+        assert "measured variable" in note(app)
         await pilot.press("p")
         await until(pilot, lambda: running.engine.paused is None)
         await until(pilot, lambda: cells(app, "r-intentions")[0][0].endswith("done"))
@@ -96,7 +105,11 @@ async def test_an_operator_watches_and_pauses_the_cell_from_a_remote_dashboard(
         assert values["product"] == "bin"
         assert any("command pause cell by anna" in row[1] for row in cells(app, "r-log"))
     commands = [(e.command, e.by, e.accepted) for e in running.answered]
-    assert commands == [("pause", "anna", True), ("resume", "anna", True)]
+    assert commands == [
+        ("pause", "anna", True),
+        ("correct", "anna", False),
+        ("resume", "anna", True),
+    ]
 
 
 async def test_a_user_without_command_rights_sees_the_cell_read_only(

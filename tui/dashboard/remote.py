@@ -3,7 +3,7 @@ that runs elsewhere, from what it publishes on its broker (`runtime.network.mqtt
 
 The panels are the cell's intentions, operations, values and log, from the engine's
 retained state (so a dashboard that connects at any time sees the cell as it is) and its
-events. Commands (start, cancel, hold, pause, clear, confirm, ack) go on the user's own
+events. Commands (start, cancel, hold, pause, clear, confirm, ack, correct) go on the user's own
 command topic and their answers come back on the user's answer topic, each shown when it
 arrives; why not? is asked the same way and its answer opens as on the local dashboard. A
 user the engine has not given command rights sees the cell read-only: the command keys say
@@ -31,7 +31,7 @@ from seqplan.runtime.network.wire import Topics
 from seqplan.tui.dashboard.digest import Digest
 from seqplan.tui.dashboard.panels import Line, Note, RowTable
 from seqplan.tui.dashboard.rows import Row, badge
-from seqplan.tui.dashboard.screens import PickerScreen, TextScreen
+from seqplan.tui.dashboard.screens import AskScreen, PickerScreen, TextScreen
 
 REDRAW_HZ = 6.0
 
@@ -62,10 +62,18 @@ class RemoteCell:
     def may_command(self) -> bool:
         return self.user in self.state.get("operators", ())
 
-    def send(self, command: str, target: str = "", why: str = "") -> str:
+    def send(
+        self,
+        command: str,
+        target: str = "",
+        why: str = "",
+        values: dict[str, bool | int | str] | None = None,
+    ) -> str:
         """Send a command; its id (the answer carries it)."""
         ident = f"{self.session.identifier}-{next(self._ids)}"
-        payload = {"id": ident, "command": command, "target": target, "why": why}
+        payload: dict[str, Any] = {"id": ident, "command": command, "target": target, "why": why}
+        if values is not None:
+            payload["values"] = values
         self.session.publish(self.topics.command(self.user), json.dumps(payload).encode())
         return ident
 
@@ -107,6 +115,7 @@ class RemoteDashboard(App[None]):
         Binding("x", "clear", "clear effect"),
         Binding("d", "confirm", "confirm maintenance"),
         Binding("k", "ack", "ack work"),
+        Binding("e", "correct", "correct"),
         Binding("q", "quit", "quit"),
     ]
 
@@ -281,12 +290,43 @@ class RemoteDashboard(App[None]):
         }
         self._pick_and_send("ack", "Acknowledge which work as done?", list(work.items()))
 
+    def action_correct(self) -> None:
+        """The selected variable's true value; the engine says whether it may be corrected
+        (estimated and decision variables) and whether the value is one of its domain."""
+        name = self._selected("r-values")
+        if not name or not self._commanding():
+            if not name:
+                self._note("select a variable in the values panel first")
+            return
+        current = self.cell.state.get("values", {}).get(name)
+        shown = format_value(current) if isinstance(current, bool | int | str) else ""
+
+        def given(text: str | None) -> None:
+            if text is None or not text.strip():
+                return
+            value = _typed(text.strip())
+            self.cell.send("correct", values={name: value}, why="from the remote dashboard")
+            self._note(f"sent: correct {name} := {format_value(value)}")
+
+        self.push_screen(AskScreen(f"{name}, now {shown}:", shown), given)
+
     def action_pause(self) -> None:
         if not self._commanding():
             return
         command = "resume" if self.cell.state.get("paused") else "pause"
         self.cell.send(command, "cell", "from the remote dashboard")
         self._note(f"sent: {command} cell")
+
+
+def _typed(text: str) -> bool | int | str:
+    """A value as typed: true and false, whole numbers, else the name of an enumeration's
+    value (the engine checks it against the variable's domain)."""
+    if text in ("true", "false"):
+        return text == "true"
+    try:
+        return int(text)
+    except ValueError:
+        return text
 
 
 def _operation_state(operation: dict[str, Any]) -> str:
