@@ -149,12 +149,12 @@ class Engine:
         self._stop_timeout = stop_timeout
         self._stuck_periods = stuck_periods
         self._wait_for_resources = wait_for_resources
+        """Devices on a network come back by themselves: a run that waits for one that is
+        away is not stuck (a simulated plant's resource may be frozen for good)."""
         self._min_tick_gap = min_tick_gap
         """Seconds between the end of a tick and the next, at least: readings that arrive
         one by one (over a network, 1,000 a second) are taken in batches, each tick seeing
         all that came meanwhile, instead of one tick each."""
-        """Devices on a network come back by themselves: a run that waits for one that is
-        away is not stuck (a simulated plant's resource may be frozen for good)."""
         self._transition_factory = transition_planner
         self._operation_factory = operation_planner
         self._planners: dict[str, Planner] = {}

@@ -118,7 +118,7 @@ MessageHandler = Callable[[str, bytes], None]
 
 class MqttSession:
     """See the module docstring. `on_connect` runs at every (re)connection, after the
-    subscriptions, before the outbox is sent; `on_disconnect` when the connection is lost."""
+    subscriptions, before the outbox is sent."""
 
     def __init__(
         self,
@@ -129,7 +129,6 @@ class MqttSession:
         on_message: MessageHandler,
         will: aiomqtt.Will | None = None,
         on_connect: Callable[[], None] | None = None,
-        on_disconnect: Callable[[], None] | None = None,
         backoff: tuple[float, float] = BACKOFF,
     ) -> None:
         self.endpoint = endpoint
@@ -141,7 +140,6 @@ class MqttSession:
         self._on_message = on_message
         self._will = will
         self._on_connect = on_connect
-        self._on_disconnect = on_disconnect
         self._backoff = backoff
         self._outbox: OrderedDict[str, _Outgoing] = OrderedDict()
         self._streamed = 0
@@ -150,19 +148,12 @@ class MqttSession:
         self._empty = asyncio.Event()
         self._empty.set()
         self._side: set[asyncio.Task[None]] = set()
-        self._connected_once = asyncio.Event()
         self._task: asyncio.Task[None] | None = None
         self._client: aiomqtt.Client | None = None
         self._closing = False
 
     def start(self) -> None:
         self._task = asyncio.create_task(self._run(), name=f"mqtt-{self.identifier}")
-
-    async def connected_once(self, timeout: float) -> bool:
-        """Wait up to `timeout` seconds for the first connection; whether there is one."""
-        with contextlib.suppress(TimeoutError):
-            await asyncio.wait_for(self._connected_once.wait(), timeout)
-        return self._connected_once.is_set()
 
     def publish(
         self,
@@ -249,7 +240,6 @@ class MqttSession:
                     log.info("mqtt_connected", client=self.identifier, broker=str(self.endpoint))
                     if self._on_connect is not None:
                         self._on_connect()
-                    self._connected_once.set()
                     self._ready.set()
                     writer = asyncio.create_task(self._write(client))
                     try:
@@ -262,11 +252,8 @@ class MqttSession:
             except aiomqtt.MqttError as error:
                 log.warning("mqtt_disconnected", client=self.identifier, error=str(error))
             finally:
-                was = self.connected
                 self.connected = False
                 self._client = None
-                if was and self._on_disconnect is not None:
-                    self._on_disconnect()
             if self._closing:
                 return
             await asyncio.sleep(delay)
