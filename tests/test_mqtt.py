@@ -4,6 +4,7 @@ duplicated and reordered messages, writers the ACL refuses, operators' commands.
 
 from __future__ import annotations
 
+import asyncio
 import json
 from collections.abc import Mapping, Sequence
 
@@ -33,9 +34,10 @@ def test_the_assembly_cell_runs_end_to_end_over_mqtt_with_tls_and_acls(broker: B
 
 
 def _restart_when_lifting(cell: Cell) -> None:
-    """The broker dies (SIGKILL: nothing saved) and comes back while the frame is lifted."""
+    """The broker dies (SIGKILL: nothing saved) and comes back while the frame is lifted;
+    its start is waited for off the loop, which goes on meanwhile."""
     cell.broker.kill()
-    cell.broker.start()
+    cell.background(asyncio.to_thread(cell.broker.start))
 
 
 def test_a_broker_killed_and_restarted_mid_assembly_is_survived(broker: Broker) -> None:
@@ -50,11 +52,12 @@ def test_a_broker_killed_and_restarted_mid_assembly_is_survived(broker: Broker) 
     assert run.summary.ok, run.summary
     assert run.driver.session.connections >= 2 and run.devices.session.connections >= 2
     assert not run.violations
-    assert all(
-        after != "error"
-        for op in run.engine.operation_states
-        for _, after in run.operation_changes(op)
-    )
+    errors = [
+        (e.operation, e.reason)
+        for e in run.of(ev.OperationChanged)
+        if isinstance(e, ev.OperationChanged) and e.after == "error"
+    ]
+    assert not errors, (errors, [e for e in run.of(ev.EffectFailed)])
     assert run.summary.completed_operations["send_away"] == 1
 
 
