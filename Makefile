@@ -57,11 +57,14 @@ $(STAMP): | $(BIN)/python $(NUSMV_STAMP)
 	$(BIN)/python -m pip install -q -e '.[dev]' --config-settings editable_mode=strict
 	touch $@
 
-# Mosquitto, the MQTT broker the network tests start on loopback (Debian's package).
+# Mosquitto, the MQTT broker the network tests start on loopback, and its clients
+# (mosquitto_sub reads what the engine publishes): Debian's packages.
 mosquitto:
-	@command -v mosquitto >/dev/null || test -x /usr/sbin/mosquitto || { \
-		echo "installing Mosquitto (Debian's package) for the MQTT tests"; \
-		apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq mosquitto >/dev/null; }
+	@{ command -v mosquitto >/dev/null || test -x /usr/sbin/mosquitto; } \
+		&& command -v mosquitto_sub >/dev/null || { \
+		echo "installing Mosquitto and its clients (Debian's packages) for the MQTT tests"; \
+		apt-get update -qq && DEBIAN_FRONTEND=noninteractive \
+		apt-get install -y -qq mosquitto mosquitto-clients >/dev/null; }
 
 lint: setup
 	$(BIN)/ruff check .
