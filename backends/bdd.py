@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
 from functools import cached_property
 from typing import Any
 
@@ -20,13 +21,17 @@ from seqplan.model import Model, Transition
 
 Function = Any
 """A BDD node of dd.cudd (untyped)."""
+MEMORY_ESTIMATE = 2**28
+INITIAL_CACHE = 2**12
+"""CUDD's defaults (1 GiB, 262,144 cache slots) cost 12-15 ms to set up, more than a small
+model's whole extraction; from these the cache grows as it is used."""
 
 
 class Encoding:
     """Model variables as bits of one BDD manager, and expressions as BDDs."""
 
     def __init__(self, model: Model) -> None:
-        self.bdd = cudd.BDD()
+        self.bdd = cudd.BDD(memory_estimate=MEMORY_ESTIMATE, initial_cache_size=INITIAL_CACHE)
         # the declaration order follows the resources, and each specification's sets stay
         # over a few of them; CUDD's dynamic reordering only costs time there (0.35 s
         # against 0.57 s for the bolt cell 6×10's forbidden set)
@@ -41,6 +46,8 @@ class Encoding:
             self.bdd.declare(*self.bits[name], *self.spare[name])
         self._valid_of = {name: self._valid(name, self.bits[name]) for name in self.domains}
         self.valid = self.valid_of(self.domains)
+        self._steps: dict[int, tuple[Transition, _Step]] = {}
+        self._literals_of: dict[str, dict[Value, Function]] = {}
 
     def valid_of(self, names: Iterable[str]) -> Function:
         """The states where the variables `names` hold codes of values of their domains."""
@@ -93,7 +100,7 @@ class Encoding:
         if isinstance(expr, Const):
             return {expr.value: self.bdd.true}
         if isinstance(expr, Var):
-            return {v: self.equals(expr.name, v) for v in self.domains[expr.name].values()}
+            return self._literals(expr.name)
         if isinstance(expr, Binary) and expr.op in ARITH_OPS:
             combined: dict[Value, Function] = {}
             for a, la in self.values(expr.left).items():
@@ -104,6 +111,15 @@ class Encoding:
             return combined
         p = self.pred(expr)
         return {True: p, False: ~p}
+
+    def _literals(self, name: str) -> dict[Value, Function]:
+        """Each value of the variable, as the states where it holds: built once, since every
+        expression over the variable asks for them (callers do not change the dict)."""
+        found = self._literals_of.get(name)
+        if found is None:
+            found = {v: self.equals(name, v) for v in self.domains[name].values()}
+            self._literals_of[name] = found
+        return found
 
     def pred(self, expr: Expr) -> Function:
         if isinstance(expr, Const):
@@ -143,15 +159,46 @@ class Encoding:
 
     def enabled(self, t: Transition) -> Function:
         """The guard holds and every fixed right-hand side is inside its target's domain."""
-        u = self.pred(t.guard)
+        return self._step(t).enabled
+
+    def _step(self, t: Transition) -> _Step:
+        """What taking `t` means as BDDs, built once per transition: a fixed point asks for
+        the same transitions over and over."""
+        known = self._steps.get(id(t))
+        if known is not None and known[0] is t:
+            return known[1]
+        step = self._build_step(t)
+        self._steps[id(t)] = (t, step)
+        return step
+
+    def _build_step(self, t: Transition) -> _Step:
+        enabled = self.pred(t.guard)
+        substitution: dict[str, Function] = {}
         for action in t.actions:
-            if action.value is not None:
-                domain = self.domains[action.target]
-                u &= bdd_or(
-                    self.bdd,
-                    (lit for v, lit in self.values(action.value).items() if domain.contains(v)),
-                )
-        return u
+            if action.value is None:
+                continue
+            domain = self.domains[action.target]
+            options = [
+                (v, lit) for v, lit in self.values(action.value).items() if domain.contains(v)
+            ]
+            enabled &= bdd_or(self.bdd, (lit for _, lit in options))
+            for k, bit in enumerate(self.bits[action.target]):
+                if isinstance(domain, BoolDomain):
+                    substitution[bit] = bdd_or(self.bdd, (lit for v, lit in options if v))
+                else:
+                    substitution[bit] = bdd_or(
+                        self.bdd,
+                        (lit for v, lit in options if self.code(action.target, v) >> k & 1),
+                    )
+        free = [a.target for a in t.actions if a.value is None]
+        renaming = {
+            b: self.bdd.var(s)
+            for x in free
+            for b, s in zip(self.bits[x], self.spare[x], strict=True)
+        }
+        choices = bdd_and(self.bdd, (self._valid(x, self.spare[x]) for x in free))
+        spare = [s for x in free for s in self.spare[x]]
+        return _Step(enabled, renaming, substitution, choices, spare)
 
     def changes(self, t: Transition) -> Function:
         """Taking t would change the state (SEMANTICS §2: where it would not, t is not
@@ -171,43 +218,28 @@ class Encoding:
     def after(self, t: Transition, target_set: Function) -> Function:
         """The states from which some way of taking t leads into `target_set` (t's guard not
         included)."""
-        free = [a.target for a in t.actions if a.value is None]
+        step = self._step(t)
         u = target_set
-        if free:  # the free targets' new values: fresh bits, chosen at the end
-            u = self.bdd.let(
-                {
-                    b: self.bdd.var(s)
-                    for x in free
-                    for b, s in zip(self.bits[x], self.spare[x], strict=True)
-                },
-                u,
-            )
-        substitution: dict[str, Function] = {}
-        for action in t.actions:
-            if action.value is None:
-                continue
-            domain = self.domains[action.target]
-            options = [
-                (v, lit) for v, lit in self.values(action.value).items() if domain.contains(v)
-            ]
-            bits = self.bits[action.target]
-            for k, bit in enumerate(bits):
-                if isinstance(domain, BoolDomain):
-                    substitution[bit] = bdd_or(self.bdd, (lit for v, lit in options if v))
-                else:
-                    substitution[bit] = bdd_or(
-                        self.bdd,
-                        (lit for v, lit in options if self.code(action.target, v) >> k & 1),
-                    )
-        if substitution:
-            u = self.bdd.let(substitution, u)
-        if free:
-            spare = [s for x in free for s in self.spare[x]]
-            choices = self.bdd.true
-            for x in free:
-                choices &= self._valid(x, self.spare[x])
-            u = self.bdd.exist(spare, u & choices)
+        if step.renaming:  # the free targets' new values: fresh bits, chosen at the end
+            u = self.bdd.let(step.renaming, u)
+        if step.substitution:
+            u = self.bdd.let(step.substitution, u)
+        if step.spare:
+            u = self.bdd.exist(step.spare, u & step.choices)
         return u
+
+
+@dataclass(frozen=True)
+class _Step:
+    """A transition as BDD operations: where it is enabled, and how to take a set back
+    through it (free targets renamed to spare bits, fixed ones substituted, the spare bits'
+    valid choices quantified)."""
+
+    enabled: Function
+    renaming: dict[str, Function]
+    substitution: dict[str, Function]
+    choices: Function
+    spare: list[str]
 
 
 def bdd_or(bdd: Any, items: Iterable[Function]) -> Function:

@@ -143,7 +143,8 @@ def extract_guards(model: Model) -> Supervisor:
     for t in uncontrollable:
         for name in t.writes:
             writers.setdefault(name, []).append(t)
-    cones = [_Cone(enc, spec, writers) for spec in model.all_specs]
+    reads = {t.name: reads_of(t) for t in uncontrollable}
+    cones = [_Cone(enc, spec, writers, reads) for spec in model.all_specs]
     _check_initial(model, enc, cones)
     forbidden = _forbidden_expr(enc, cones, _rank(model))
     return Supervisor(model, enc, cones, forbidden, time.monotonic() - started)
@@ -176,9 +177,14 @@ class _Cone:
     """One specification with the states it forbids, over its cone's variables only."""
 
     def __init__(
-        self, enc: Encoding, spec: Spec, writers: Mapping[str, Sequence[Transition]]
+        self,
+        enc: Encoding,
+        spec: Spec,
+        writers: Mapping[str, Sequence[Transition]],
+        reads: Mapping[str, frozenset[str]],
     ) -> None:
-        """`writers`: the uncontrollable transitions that write each variable."""
+        """`writers`: the uncontrollable transitions that write each variable; `reads`: the
+        variables each of them reads."""
         self.spec = spec
         variables = set(variables_of(spec.predicate))
         moves: dict[str, Transition] = {}
@@ -187,31 +193,42 @@ class _Cone:
             for t in writers.get(frontier.pop(), ()):
                 if t.name not in moves:
                     moves[t.name] = t
-                    new = reads_of(t) - variables
+                    new = reads[t.name] - variables
                     variables |= new
                     frontier += new
         self.variables = frozenset(variables)
         self.valid = enc.valid_of(sorted(self.variables))
         ordered = [moves[name] for name in sorted(moves)]
-        enabled = {t.name: enc.enabled(t) & self.valid for t in ordered}
-        self.violations = self.valid & ~enc.pred(spec.predicate)
-        self.bad = _fixed_point(enc, ordered, enabled, self.violations)
+        # the fixed point over every code, the domains' invalid ones too: the world's steps
+        # from a valid state end in valid ones, so restricted to them it is the same set,
+        # and without the domains' constraints each round's new states depend only on the
+        # variables that made them new
+        violated = ~enc.pred(spec.predicate)
+        self.violations = self.valid & violated
+        self.bad = self.valid & _fixed_point(enc, ordered, violated)
 
 
 def _fixed_point(
     enc: Encoding,
     uncontrollable: Sequence[Transition],
-    enabled: dict[str, Function],
     start: Function,
 ) -> Function:
-    bad = start
-    while True:
+    """The least set holding `start` and every state from which an uncontrollable transition
+    leads into it. Each round takes back only the states the last one added: the step
+    distributes over unions, and what leads into the older states is in already."""
+    bad = new = start
+    while new != enc.bdd.false:
         grown = bad
+        # a transition that writes none of the variables the new states depend on leads from
+        # them only to themselves
+        touched = {enc.owner[bit] for bit in enc.bdd.support(new)}
         for t in uncontrollable:
-            grown |= enabled[t.name] & enc.after(t, bad)
-        if grown == bad:
-            return bad
+            if t.writes.isdisjoint(touched):
+                continue
+            grown |= enc.enabled(t) & enc.after(t, new)
+        new = grown & ~bad
         bad = grown
+    return bad
 
 
 # diagnostics ---------------------------------------------------------------------------

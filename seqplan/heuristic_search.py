@@ -55,6 +55,9 @@ class SearchResult:
     expanded: int
     exhausted: bool = False
     """Whether every state reachable by the runner's steps was seen (no plan exists)."""
+    stalled: int = 0
+    """States expanded since one last came closer to the goal than all before it: a search
+    on a plateau of the heuristic, where the relaxation does not see what stands in the way."""
 
 
 class GreedySearch:
@@ -111,22 +114,30 @@ class StateSearch:
         if goal_facts is not None:  # else the goal holds nowhere: nothing to search
             self.queue.append((0.0, 0, next(self.counter), key, start, None))
         self.expanded = 0
+        self.closest = math.inf
+        """The lowest estimate of a state expanded so far."""
+        self.stalled = 0
 
     def run(
-        self, until: float, cancelled: Callable[[], bool], expansions: float = math.inf
+        self,
+        until: float,
+        cancelled: Callable[[], bool],
+        expansions: float = math.inf,
+        stall: float = math.inf,
     ) -> SearchResult:
-        """Go on until a plan, the deadline `until`, cancellation, or `expansions` more
-        states expanded (a budget that, unlike time, makes the answer deterministic)."""
+        """Go on until a plan, the deadline `until`, cancellation, `expansions` more states
+        expanded (a budget that, unlike time, makes the answer deterministic), or `stall`
+        states expanded without coming closer to the goal."""
         queue = self.queue
         countdown = CHECK_EVERY
         stop = self.expanded + expansions
         guarded = self.system.forbidden is not None
-        while queue and self.expanded < stop:
+        while queue and self.expanded < stop and self.stalled < stall:
             countdown -= 1
             if not countdown:
                 countdown = CHECK_EVERY
                 if cancelled() or time.monotonic() >= until:
-                    return SearchResult(None, self.expanded)
+                    return SearchResult(None, self.expanded, stalled=self.stalled)
             _, depth, _, key, state, link = heapq.heappop(queue)
             if key in self.parent or (link is not None and not self._allowed(link, state)):
                 continue
@@ -135,10 +146,14 @@ class StateSearch:
             fired = key[1]
             if self._reached(state, fired):
                 queue.clear()  # the search is over
-                return SearchResult(self._path(key), self.expanded)
+                return SearchResult(self._path(key), self.expanded, stalled=self.stalled)
             estimate, preferred = self._heuristic(state, fired)
             if estimate is None:  # the relaxation cannot reach the goal from here
                 continue
+            if estimate < self.closest:
+                self.closest, self.stalled = estimate, 0
+            else:
+                self.stalled += 1
             forbidden = self._forbidden(state)
             for t, after in self._steps(state):
                 now = fired | {t.name} if t.name in self.required else fired
@@ -157,7 +172,7 @@ class StateSearch:
                     (key, t, forbidden),
                 )
                 heapq.heappush(queue, entry)
-        return SearchResult(None, self.expanded, exhausted=not queue)
+        return SearchResult(None, self.expanded, exhausted=not queue, stalled=self.stalled)
 
     def _forbidden(self, state: State) -> bool:
         check = self.system.forbidden

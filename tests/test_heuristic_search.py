@@ -116,6 +116,33 @@ def test_a_cancelled_search_stops_within_a_few_expansions() -> None:
     assert found.expanded < CHECK_EVERY
 
 
+def plateau() -> tuple[System, PlanningProblem]:
+    """`go` would reach the goal, but a specification forbids it, which the relaxation does
+    not see: every state of the counter `n` is one step from the goal by its count."""
+    b = ModelBuilder("plateau")
+    r = b.resource("r")
+    r.goal("n", "0..30", 0)
+    r.goal("go", bool, False)
+    r.controlled("up", "n < 30 / n := n + 1")
+    r.controlled("start", "!go / go := true")
+    r.spec("never", "!go")
+    system = System(guarded(b.build()))
+    return system, PlanningProblem(
+        system.model.initial_state(), resolve_predicate(system.model, "r.go", "goal")
+    )
+
+
+def test_a_search_on_a_plateau_stops_once_it_stalls() -> None:
+    """With `stall`, the search stops after that many states none closer to the goal than
+    the first; without, it sees every state and says that no plan exists."""
+    system, problem = plateau()
+    stalled = GreedySearch(system).start(problem).run(soon(), never, stall=5)
+    assert stalled.steps is None and not stalled.exhausted
+    assert stalled.stalled == 5 and stalled.expanded == 6
+    whole = GreedySearch(system).search(problem, soon(), never)
+    assert whole.steps is None and whole.exhausted and whole.expanded == 31
+
+
 def test_fast_mode_takes_the_greedy_plan_where_its_rounds_fit_the_bound() -> None:
     """On the 6x10 bolt cell the SAT passes stall (robots must wait while one works) and
     the greedy search's slices between them answer, with the shortest plan."""

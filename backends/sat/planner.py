@@ -62,6 +62,12 @@ GREEDY_STATES = 500
 then is lost on this problem (the bolt cells need at most 100; on the two-station cell,
 whose interlocks the relaxation does not see, an expansion costs milliseconds and SAT
 answers)."""
+GREEDY_STALL = 100
+"""Where fast mode also gives up its greedy search: this many states expanded without one
+closer to the goal than all before (a plateau of the heuristic; on the bolt and assembly
+cells a search that finds its plan has never gone more than 9 states without; on the
+two-station cell's long plans it stalls at a few steps from the goal, where an interlock
+the relaxation does not see stands in the way)."""
 EXPANSIONS_PER_CONFLICT = 2.0
 """The greedy search's slice before a pass: states expanded per conflict the pass gives its
 shortest horizon (50 in the first slice; chosen on the bolt cells and the assembly cell,
@@ -215,12 +221,17 @@ class SatPlanner:
         while lowest <= problem.max_steps:
             if search is not None:
                 slice_ = min(effort * EXPANSIONS_PER_CONFLICT, GREEDY_STATES - search.expanded)
-                found = search.run(deadline, lambda: token.cancelled, slice_)
+                found = search.run(deadline, lambda: token.cancelled, slice_, GREEDY_STALL)
                 if found.steps is not None:
                     result = self._found_greedy(problem, found, started)
                     if result is not None:
                         return result
-                if found.steps is not None or found.exhausted or found.expanded >= GREEDY_STATES:
+                if (
+                    found.steps is not None
+                    or found.exhausted
+                    or found.expanded >= GREEDY_STATES
+                    or found.stalled >= GREEDY_STALL
+                ):
                     search = None
                 if token.cancelled or time.monotonic() >= deadline:
                     return self._unknown(problem, lowest, started, token)
