@@ -29,10 +29,12 @@ GRID = ((2, 3), (3, 4), (3, 6), (4, 6), (4, 8), (5, 8), (6, 10))
 
 def measure(name: str, model: Model, runs: int) -> str:
     times, readable = [], []
-    for _ in range(runs):
+    for _ in range(runs):  # the extractions first: the readable guards leave a lot behind
         started = time.perf_counter()
         supervisor = extract_guards(model)
         times.append(time.perf_counter() - started)
+    for _ in range(runs):
+        supervisor = extract_guards(model)
         started = time.perf_counter()
         guards = supervisor.guards
         readable.append(time.perf_counter() - started)

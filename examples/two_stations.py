@@ -88,11 +88,10 @@ def header() -> list[str]:
 # the rack (station 2 is station 1 mirrored). Specifications coordinate the plant; they are
 # not a safety function (the safety PLC keeps people safe).
 #
-# Guard extraction takes about 10 s on this model (the AGV and the operator couple the
-# stations' specifications: cones of up to 83 variables), and every command that uses the
-# guards (show, plan, check, run) waits for it; `seqplan guards`, which writes every guard
-# out as people read them, takes minutes. `seqplan run` then takes an engine through both
-# stations in about a minute.
+# Guard extraction takes about a second on this model (the AGV and the operator couple the
+# stations' specifications: cones of up to 83 variables); `seqplan guards`, which writes every
+# guard out as people read them, takes about two minutes. `seqplan run` takes an engine
+# through both stations in about a minute: its long joint plans take seconds each.
 #
 # Written by examples/two_stations.py (the stations repeat the same equipment, and each bolt
 # the same rules); change the script and write this file again rather than edit it by hand.

@@ -238,7 +238,8 @@ def test_show_warns_about_only_the_initial_state_and_an_impossible_goal() -> Non
         p.relative_to(ROOT).as_posix()
         for p in ROOT.glob("examples/*.yaml")
         if not p.name.endswith(".plant2d.yaml")  # plant2d layouts, not models
-        # its guards take minutes: test_two_stations.py checks it on guards it shares
+        # test_two_stations.py checks it, on the guards its tests share (its warnings alone
+        # take seconds)
         and p.name != "two_stations.yaml"
     ),
 )

@@ -6,8 +6,8 @@ the engine takes an engine through both stations on the discrete plant in virtua
 without any state it passes through violating a specification, and that a plan from
 `seqplan plan` replays on the guarded model.
 
-Guard extraction on this model is the slow part (its specifications join through the AGV and
-the operator: cones of up to 83 variables), so it runs once per session and is shared.
+Guard extraction on this model (its specifications join through the AGV and the operator:
+cones of up to 83 variables) runs once per session and is shared.
 """
 
 from __future__ import annotations
