@@ -4,8 +4,9 @@
 rounds" are named at once: automatic transitions that can fire for ever (a livelock,
 reachable from the initial state), specifications that allow only the initial state or
 forbid every move from it, and operation goals that no allowed state satisfies. The sets of
-states are BDDs on guard extraction's encoding; none of this is an error, since a model may
-be loaded to be fixed or to be looked at.
+states are BDDs on guard extraction's encoding, and a goal is checked by a SAT call on one
+state's clauses; none of this is an error, since a model may be loaded to be fixed or to be
+looked at.
 """
 
 from __future__ import annotations
@@ -13,9 +14,14 @@ from __future__ import annotations
 from collections.abc import Iterator
 
 from seqplan.backends.bdd import Encoding, Function, bdd_and, bdd_or
+from seqplan.backends.sat.encoding import Unrolling
 from seqplan.errors import Location, ModelError
+from seqplan.expr import variables_of
 from seqplan.model import Model, Transition, TransitionKind
 from seqplan.system import System
+
+GOAL_CONFLICTS = 100_000
+"""The most a goal's check may take; a goal that still has no answer gets no warning."""
 
 
 def model_warnings(model: Model, guarded: Model) -> list[ModelError]:
@@ -23,7 +29,7 @@ def model_warnings(model: Model, guarded: Model) -> list[ModelError]:
     enc = Encoding(model)
     allowed = enc.valid & bdd_and(enc.bdd, (enc.pred(s.predicate) for s in model.all_specs))
     found = [*_livelock(model, enc, allowed), *_frozen_start(model, guarded, enc, allowed)]
-    found += _impossible_goals(model, enc, allowed)
+    found += _impossible_goals(model, enc)
     return sorted(found, key=_order)
 
 
@@ -113,17 +119,30 @@ def _one_state(enc: Encoding, u: Function) -> bool:
     return fixed == sum(len(bits) for bits in enc.bits.values())
 
 
-def _impossible_goals(model: Model, enc: Encoding, allowed: Function) -> Iterator[ModelError]:
-    for op in model.operations:
-        for variant in op.variants:
-            try:
-                goal = enc.pred(variant.goal)
-            except KeyError:  # reads what is no model variable (an operation's state)
-                continue
-            if goal & allowed == enc.bdd.false:
-                which = f"variant {variant.name} of " if variant.name else ""
-                within = " within the specifications" if goal & enc.valid != enc.bdd.false else ""
-                yield ModelError(
-                    f"warning: the goal of {which}operation {op.name} can never hold{within}",
-                    op.location or Location(model.source or model.name),
-                )
+def _impossible_goals(model: Model, enc: Encoding) -> Iterator[ModelError]:
+    """Operation goals that no state within the specifications satisfies: a SAT call each on
+    one state's clauses (intersecting each goal with the conjunction of every specification
+    as a BDD took 2 s on the two-station cell, this 0.1 s)."""
+    goals = [
+        (op, variant)
+        for op in model.operations
+        for variant in op.variants
+        if variables_of(variant.goal) <= model.variables.keys()  # not an operation's state
+    ]
+    if not goals:
+        return
+    state = Unrolling(System(model), parallel=False)
+    try:
+        state.ensure(0)  # one state, every specification asserted on it
+        for op, variant in goals:
+            if state.solve([state.pred(variant.goal, 0)], GOAL_CONFLICTS) is not False:
+                continue  # satisfiable, or too hard to tell: no warning
+            which = f"variant {variant.name} of " if variant.name else ""
+            possible = enc.pred(variant.goal) & enc.valid != enc.bdd.false
+            within = " within the specifications" if possible else ""
+            yield ModelError(
+                f"warning: the goal of {which}operation {op.name} can never hold{within}",
+                op.location or Location(model.source or model.name),
+            )
+    finally:
+        state.delete()

@@ -232,6 +232,36 @@ def test_show_warns_about_only_the_initial_state_and_an_impossible_goal() -> Non
     ]
 
 
+GOALS = """\
+model: goals
+resources:
+  r:
+    goal:
+      x: "0..3 = 0"
+      y: "0..3 = 0"
+    controlled:
+      up_x: "x < 3 / x := x + 1"
+      up_y: "y < 3 / y := y + 1"
+specs:
+  apart: "r.x + r.y <= 4"
+operations:
+  far:     {goal: "r.x == 3 && r.y == 2"}
+  reach:   {goal: "r.x == 3 && r.y == 1"}
+  never:   {goal: "r.x == 1 && r.x == 2"}
+  later:   {goal: "r.x == 2 && r.y == 2"}
+"""
+
+
+def test_show_warns_about_each_goal_no_allowed_state_satisfies() -> None:
+    """`far` holds only where the specification does not; `never` nowhere; `reach` and
+    `later` in allowed states that are not the initial one (no warning for those)."""
+    found = [w.splitlines()[0] for w in warnings(GOALS)]
+    assert found == [
+        "m.yaml:13:3: warning: the goal of operation far can never hold within the specifications",
+        "m.yaml:15:3: warning: the goal of operation never can never hold",
+    ]
+
+
 @pytest.mark.parametrize(
     "example",
     sorted(
