@@ -21,6 +21,7 @@ from planning_models import guarded_planning_cases, planning_cases
 from seqplan import Model, ModelBuilder
 from seqplan.backends.guards import guarded
 from seqplan.backends.sat import SatPlanner
+from seqplan.backends.sat.planner import EXPANSIONS_PER_CONFLICT, FIRST_BUDGET
 from seqplan.heuristic_search import CHECK_EVERY, GreedySearch
 from seqplan.planning import Mode, PlanningProblem, PlanStatus, replay, rounds
 from seqplan.query import resolve_predicate
@@ -162,6 +163,19 @@ def test_fast_mode_takes_the_greedy_plan_where_its_rounds_fit_the_bound() -> Non
     if tight.status is PlanStatus.FOUND:
         assert tight.plan is not None and tight.stats.horizon < greedy.stats.horizon
         assert replay(planner.system, problem, tight.plan.steps).ok
+
+
+def test_a_greedy_search_on_its_way_to_the_goal_is_not_stopped_for_a_sat_pass() -> None:
+    """At 6x10 the greedy search needs more states than its first slice, all of them coming
+    closer to the goal: it goes on, and no SAT horizon is ever encoded."""
+    model, text = bolt_cell(6, 10)
+    planner = SatPlanner(model)
+    problem = PlanningProblem(model.initial_state(), goal_expr(model, text), max_steps=64)
+    result = planner.plan(problem)
+    assert result.stats.detail.startswith("greedy search over")
+    expanded = int(result.stats.detail.split()[3])
+    assert expanded > FIRST_BUDGET * EXPANSIONS_PER_CONFLICT  # beyond the first slice
+    assert planner.unrolling(Mode.FAST).states == 0
 
 
 def test_optimal_mode_proves_a_greedy_plan_as_long_as_the_lower_bound_shortest() -> None:

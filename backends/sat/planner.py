@@ -68,6 +68,11 @@ closer to the goal than all before (a plateau of the heuristic; on the bolt and 
 cells a search that finds its plan has never gone more than 9 states without; on the
 two-station cell's long plans it stalls at a few steps from the goal, where an interlock
 the relaxation does not see stands in the way)."""
+GREEDY_PAUSE = 10
+"""A slice of the greedy search goes on, this many states at a time, while one of the last
+this many came closer to the goal than all before: a search on its way there is not stopped
+for a SAT pass (whose first horizons would cost more to encode than the search's last
+steps; the 6x10 bolt cell's first plan 0.98 s -> 0.3 s)."""
 EXPANSIONS_PER_CONFLICT = 2.0
 """The greedy search's slice before a pass: states expanded per conflict the pass gives its
 shortest horizon (50 in the first slice; chosen on the bolt cells and the assembly cell,
@@ -222,6 +227,14 @@ class SatPlanner:
             if search is not None:
                 slice_ = min(effort * EXPANSIONS_PER_CONFLICT, GREEDY_STATES - search.expanded)
                 found = search.run(deadline, lambda: token.cancelled, slice_, GREEDY_STALL)
+                while (  # on its way to the goal: no SAT pass before it gets there
+                    found.steps is None
+                    and not found.exhausted
+                    and found.stalled < GREEDY_PAUSE
+                    and search.expanded < GREEDY_STATES
+                    and not token.cancelled
+                ):
+                    found = search.run(deadline, lambda: token.cancelled, GREEDY_PAUSE)
                 if found.steps is not None:
                     result = self._found_greedy(problem, found, started)
                     if result is not None:
