@@ -233,6 +233,7 @@ class SatPlanner:
                     and found.stalled < GREEDY_PAUSE
                     and search.expanded < GREEDY_STATES
                     and not token.cancelled
+                    and time.monotonic() < deadline  # its short runs never look at the clock
                 ):
                     found = search.run(deadline, lambda: token.cancelled, GREEDY_PAUSE)
                 if found.steps is not None:
