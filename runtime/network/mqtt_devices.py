@@ -17,7 +17,6 @@ them back.
 
 from __future__ import annotations
 
-import json
 from collections.abc import Callable, Mapping, Sequence
 
 import structlog
@@ -34,6 +33,7 @@ from seqplan.runtime.network.wire import (
     Inbox,
     Stamper,
     Topics,
+    json_object,
     variable_topics,
 )
 
@@ -151,11 +151,8 @@ class MqttDevices:
     def _engine(self, topic: str, payload: bytes) -> None:
         """The engine's state (its memory) or one of its events (memory first, then the
         plant's listeners)."""
-        try:
-            data = json.loads(payload)
-        except ValueError:
-            return
-        if not isinstance(data, dict):
+        data = json_object(payload)
+        if data is None:
             return
         if topic == self.topics.state:
             self._remember(data.get("values"))
@@ -175,11 +172,11 @@ class MqttDevices:
                     self._memory[name] = value
 
     def _status(self, payload: bytes) -> None:
-        try:
-            status = str(json.loads(payload).get("status", ""))
-        except (ValueError, AttributeError):
+        data = json_object(payload)
+        if data is None:
             self.refused.add(self.topics.controller_status, "not a status message")
             return
+        status = str(data.get("status", ""))
         changed = status != self.controller_status
         self.controller_status = status
         log.info("mqtt_controller_status", status=status)

@@ -30,7 +30,7 @@ from seqplan.runtime import events as ev
 from seqplan.runtime.commands import Action, Answer, Command, refused
 from seqplan.runtime.engine import Engine
 from seqplan.runtime.network.mqtt_session import MqttEndpoint, MqttSession
-from seqplan.runtime.network.wire import Topics
+from seqplan.runtime.network.wire import Topics, json_object
 from seqplan.runtime.why_not import UnknownSubject
 
 log = structlog.get_logger("seqplan.mqtt")
@@ -108,11 +108,8 @@ class MqttGateway:
         if len(parts) != 2 or parts[0] != "commands":
             return
         user = parts[1]
-        try:
-            data = json.loads(payload)
-        except ValueError:
-            data = None
-        if not isinstance(data, dict):
+        data = json_object(payload)
+        if data is None:
             self._answer(user, {"id": None, "accepted": False, "refusal": "not a JSON object"})
             return
         key = (user, str(data.get("id", "")))

@@ -121,7 +121,6 @@ class Stamper:
 class Received:
     value: Any
     stamp: Stamp
-    sent: float
 
 
 def decode(payload: bytes | bytearray | str) -> Received:
@@ -135,8 +134,16 @@ def decode(payload: bytes | bytearray | str) -> Received:
     session, seq = data.get("session"), data.get("seq")
     if not isinstance(session, int) or not isinstance(seq, int):
         raise WireError("the session and seq of a stamped value must be integers")
-    sent = data.get("sent", 0.0)
-    return Received(data["value"], Stamp(session, seq), float(sent) if sent else 0.0)
+    return Received(data["value"], Stamp(session, seq))
+
+
+def json_object(payload: bytes | bytearray | str) -> dict[str, Any] | None:
+    """The JSON object a message carries; None for anything else (not JSON, not an object)."""
+    try:
+        data = json.loads(payload)
+    except ValueError:  # UnicodeDecodeError included
+        return None
+    return data if isinstance(data, dict) else None
 
 
 class Sequencer:

@@ -27,7 +27,7 @@ from textual.css.query import NoMatches
 from seqplan.domains import format_value
 from seqplan.runtime import events as ev
 from seqplan.runtime.network.mqtt_session import MqttEndpoint, MqttSession
-from seqplan.runtime.network.wire import Topics
+from seqplan.runtime.network.wire import Topics, json_object
 from seqplan.tui.dashboard.digest import Digest
 from seqplan.tui.dashboard.panels import Line, Note, RowTable
 from seqplan.tui.dashboard.rows import Row, badge
@@ -78,11 +78,8 @@ class RemoteCell:
         return ident
 
     def _message(self, topic: str, payload: bytes) -> None:
-        try:
-            data = json.loads(payload)
-        except ValueError:
-            return
-        if not isinstance(data, dict):
+        data = json_object(payload)
+        if data is None:
             return
         if topic == self.topics.state:
             self.state = data
