@@ -566,16 +566,23 @@ def guards(model: str, as_json: bool) -> None:
         render_guards(supervisor)
 
 
-# options `run` and `dashboard` share ---------------------------------------------------
+# options `run`, `dashboard` and `serve-plant` share ---------------------------------------
 
-PLANT_OPTION = click.option(
-    "--plant",
-    type=click.Choice(["discrete", "plant2d"]),
-    default="discrete",
-    show_default=True,
-    help="What the engine drives: the discrete plant runs any model without physics; "
-    "plant2d is the 2D physics cell of the model's layout.",
-)
+
+def simulated_plant_option(what: str) -> Callable[[F], F]:
+    """`--plant discrete|plant2d`, introduced by `what` (the dashboard's engine drives it,
+    serve-plant serves it)."""
+    return click.option(
+        "--plant",
+        type=click.Choice(["discrete", "plant2d"]),
+        default="discrete",
+        show_default=True,
+        help=f"{what}: the discrete plant runs any model without physics; plant2d is the 2D "
+        "physics cell of the model's layout.",
+    )
+
+
+PLANT_OPTION = simulated_plant_option("What the engine drives")
 RUN_PLANT_OPTION = click.option(
     "--plant",
     default="discrete",
@@ -812,14 +819,7 @@ def journal(file: str, kinds: tuple[str, ...], since: str | None, as_json: bool)
     "with the password from the address or $SEQPLAN_OPCUA_PASSWORD.",
 )
 @BINDINGS_OPTION
-@click.option(
-    "--plant",
-    type=click.Choice(["discrete", "plant2d"]),
-    default="discrete",
-    show_default=True,
-    help="The simulated cell: the discrete plant runs any model without physics; plant2d "
-    "is the 2D physics cell of the model's layout.",
-)
+@simulated_plant_option("The simulated cell")
 @LAYOUT_OPTION
 @FAULTS_OPTION
 @SEED_OPTION
