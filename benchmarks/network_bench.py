@@ -93,7 +93,7 @@ class Devices:
                 event.set()
 
     def heartbeat(self) -> None:
-        pass
+        """Nothing to do: these devices never watch for the controller going away."""
 
     async def stop(self, *, controller_leaving: bool) -> None:
         self.link = None
