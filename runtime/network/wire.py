@@ -107,6 +107,8 @@ class Stamper:
     message."""
 
     def __init__(self) -> None:
+        # the wall clock on purpose: it orders a sender's lives across restarts and processes,
+        # where no event loop's clock is shared (the module's docstring)
         self.session = time.time_ns()
         self._seq = 0
 
