@@ -56,7 +56,7 @@ from dataclasses import dataclass
 from seqplan import Model, ModelBuilder
 from seqplan.domains import Value
 from seqplan.expr import Expr
-from seqplan.model import TransitionKind
+from seqplan.model import Defaults, TransitionKind
 from seqplan.system import CompiledTransition, Evaluator, State, System, compile_expr
 
 
@@ -81,7 +81,11 @@ def _builder(robots: int, bolts: int, home: bool) -> tuple[ModelBuilder, str]:
     if robots < 1 or bolts < 1:
         raise ValueError("a bolt cell needs at least one robot and one bolt")
     positions = ["home", *(f"b{j}" for j in range(1, bolts + 1))]
-    cell = ModelBuilder(f"bolt_cell_{robots}x{bolts}" + ("_home" if home else ""))
+    # twice the shortest plan, as a modeller would bound it: the default 30 is below the
+    # 32 transitions of the 6x10 cell's plans, all in one chain (one robot round the ring)
+    bound = max(Defaults().max_steps, 2 * expected_shortest(robots, bolts, home))
+    name = f"bolt_cell_{robots}x{bolts}" + ("_home" if home else "")
+    cell = ModelBuilder(name, Defaults(max_steps=bound))
 
     for j in range(1, bolts + 1):
         bolt = cell.resource(f"bolt{j}", doc=f"bolt {j} of the flange")

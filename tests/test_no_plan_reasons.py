@@ -182,6 +182,20 @@ def test_too_many_states_to_tell_suggest_a_larger_bound() -> None:
     assert reason == "no plan within 1 rounds; a longer plan may exist (raise --max-steps)"
 
 
+def test_the_runners_planner_says_when_its_greedy_plan_was_beyond_the_bound() -> None:
+    """The runner's planner explains nothing by searching, but a plan its greedy search
+    found and had to refuse (three rounds in a chain, two allowed) is worth saying."""
+    conveyor = guarded(load((ROOT / "examples/conveyor.yaml").read_text()))
+    planner = SatPlanner(conveyor)
+    goal = resolve_predicate(conveyor, "conveyor.s2", "--goal")
+    result = planner.plan(PlanningProblem(conveyor.initial_state(), goal, max_steps=2))
+    planner.close()
+    assert result.status is PlanStatus.NO_PLAN
+    assert result.reason == (
+        "no plan within 2 rounds; a plan of 3 rounds exists, beyond the bound of 2"
+    )
+
+
 def test_the_runners_planner_does_not_spend_its_budget_on_explanations() -> None:
     conveyor = guarded(load((ROOT / "examples/conveyor.yaml").read_text()))
     planner = SatPlanner(conveyor)

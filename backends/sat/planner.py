@@ -221,6 +221,7 @@ class SatPlanner:
         time. Both budgets count work, not time, so the answer does not depend on the
         machine's speed."""
         search: StateSearch | None = self.state_search.start(problem)
+        longer: int | None = None  # the rounds of a greedy plan beyond the bound
         lowest = 1  # every shorter horizon is refuted
         effort = float(FIRST_BUDGET)
         while lowest <= problem.max_steps:
@@ -238,8 +239,9 @@ class SatPlanner:
                     found = search.run(deadline, lambda: token.cancelled, GREEDY_PAUSE)
                 if found.steps is not None:
                     result = self._found_greedy(problem, found, started)
-                    if result is not None:
+                    if isinstance(result, PlanResult):
                         return result
+                    longer = result
                 if (
                     found.steps is not None
                     or found.exhausted
@@ -248,13 +250,15 @@ class SatPlanner:
                 ):
                     search = None
                 if token.cancelled or time.monotonic() >= deadline:
-                    return self._unknown(problem, lowest, started, token)
+                    unknown = self._unknown(problem, lowest, started, token)
+                    return self._beyond(unknown, problem, longer)
             answer = self._pass(unrolling, problem, lowest, effort, started, deadline, token)
             if isinstance(answer, PlanResult):
-                return answer
+                return self._beyond(answer, problem, longer)
             lowest = answer
             effort = min(effort * 2, MAX_EFFORT)
-        return self._no_plan(problem, problem.max_steps, started, deadline)
+        refuted = self._no_plan(problem, problem.max_steps, started, deadline)
+        return self._beyond(refuted, problem, longer)
 
     def _pass(
         self,
@@ -285,8 +289,9 @@ class SatPlanner:
 
     def _found_greedy(
         self, problem: PlanningProblem, found: SearchResult, started: float
-    ) -> PlanResult | None:
-        """The greedy search's plan, shortened; None if its rounds exceed the bound."""
+    ) -> PlanResult | int:
+        """The greedy search's plan, shortened; if its rounds exceed the bound, how many
+        they are (the passes go on, and a failure says what bound would take it)."""
         assert found.steps is not None
         steps = drop_unneeded(self.system, problem, found.steps)
         detail = f"greedy search over {found.expanded} states"
@@ -294,7 +299,7 @@ class SatPlanner:
         assert result.plan is not None
         depth = rounds(result.plan.depends_on)  # its horizon: the rounds it takes
         if depth > problem.max_steps:
-            return None
+            return depth
         return replace(result, stats=replace(result.stats, horizon=depth))
 
     def _found_rounds(
@@ -357,6 +362,21 @@ class SatPlanner:
         if self.explain:
             why = no_plan.beyond_the_bound(self.system, problem, refuted, deadline)
         return self._result(PlanStatus.NO_PLAN, problem, horizon, started, True, why)
+
+    def _beyond(
+        self, result: PlanResult, problem: PlanningProblem, rounds: int | None
+    ) -> PlanResult:
+        """A result without a plan says so when the greedy search found one beyond the bound
+        (the command line's explanations of a refutation say it their own way)."""
+        if (
+            rounds is None
+            or result.status is PlanStatus.FOUND
+            or result.reason == "cancelled"
+            or (result.status is PlanStatus.NO_PLAN and self.explain)
+        ):
+            return result
+        found = f"a plan of {rounds} rounds exists, beyond the bound of {problem.max_steps}"
+        return replace(result, reason=f"{result.reason}; {found}")
 
     def _unknown(
         self, problem: PlanningProblem, horizon: int, started: float, token: CancelToken
