@@ -21,6 +21,7 @@ from __future__ import annotations
 import heapq
 import itertools
 import math
+import operator
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -102,7 +103,7 @@ class StateSearch:
             for a in self.task.copies[self.index[name]]
         }
         self.candidates = [t for t in self.system.transitions if t.name not in problem.disabled]
-        self.names = self.system.variables
+        self.values = _values_of(self.system.variables)
         start = dict(problem.initial)
         key = self._key(start, frozenset())
         self.parent: dict[Key, tuple[Key, str, State] | None] = {}
@@ -195,7 +196,7 @@ class StateSearch:
         return near is None or not near(after)
 
     def _key(self, state: State, fired: frozenset[str]) -> Key:
-        return tuple(state[n] for n in self.names), fired
+        return self.values(state), fired
 
     def _path(self, key: Key) -> list[PlanStep]:
         steps: list[PlanStep] = []
@@ -221,6 +222,8 @@ class StateSearch:
         urgent = system.enabled_automatic(state, self.problem.disabled)
         frozen = self.problem.frozen
         for t in urgent or self.candidates:  # urgent: the enabled automatic ones only
+            if not t.guard(state):  # most are not enabled: spare their generators
+                continue
             for after in system.successors(t, state, unforbidden=False):
                 if all(after[name] == state[name] for name in frozen):
                     yield t, after
@@ -232,7 +235,14 @@ class StateSearch:
         task = self.task
         given = task.facts_of(state)  # first: it may add facts
         found = cheapest(
-            task.size, task.actions, task.costs, task.users, given, sum, self.off_actions
+            task.size,
+            task.actions,
+            task.costs,
+            task.users,
+            task.needs,
+            given,
+            sum,
+            self.off_actions,
         )
         cost, supporter, action_cost = found.fact, found.supporter, found.action
         wanted = list(self.goal_facts)
@@ -274,3 +284,11 @@ class StateSearch:
             if not choice & fired
         ]
         return groups
+
+
+def _values_of(names: tuple[str, ...]) -> Callable[[State], tuple[Value, ...]]:
+    """A state's values in the order of `names`, by one C call (`_key` runs for every
+    successor the search sees)."""
+    if len(names) > 1:
+        return operator.itemgetter(*names)
+    return lambda state: tuple(state[n] for n in names)  # itemgetter of one: not a tuple

@@ -59,9 +59,10 @@ def lm_cut(
             achievers[q].append(i)
         for p in set(a.pre):
             users[p].append(i)
+    needs = [len(set(a.pre)) for a in acts]
     total = 0.0
     while True:
-        h = cheapest(size + 2, acts, cost, users, (start,), max).fact
+        h = cheapest(size + 2, acts, cost, users, needs, (start,), max).fact
         if h[end] == math.inf:
             return None
         if h[end] == 0:

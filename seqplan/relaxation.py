@@ -53,6 +53,8 @@ class RelaxedTask:
         self.costs: list[float] = []
         self.users: list[list[int]] = []
         """For each fact, the actions that need it."""
+        self.needs: list[int] = []
+        """For each action, how many different facts it needs."""
         self.copies: list[list[int]] = [[] for _ in system.transitions]
         """For each transition, its actions."""
         self._compiled: dict[Expr, Evaluator] = {}
@@ -98,8 +100,10 @@ class RelaxedTask:
         index = len(self.actions)
         self.actions.append(RelaxedAction(pre, add, transition))
         self.costs.append(cost)
-        for fact in set(pre):
+        needed = set(pre)
+        for fact in needed:
             self.users[fact].append(index)
+        self.needs.append(len(needed))
         if transition >= 0:
             self.copies[transition].append(index)
 
@@ -203,47 +207,49 @@ def cheapest(
     actions: Sequence[RelaxedAction],
     costs: Sequence[float],
     users: Sequence[Sequence[int]],
+    needs: Sequence[int],
     given: Iterable[int],
     combine: Callable[[Iterable[float]], float],
     off: Collection[int] = (),
 ) -> Costs:
     """The cost of reaching each of `size` facts from the `given` ones, an action costing its
     own cost plus `combine` of its preconditions' (max: h_max, sum: h_add), by a
-    generalized Dijkstra: an action is applied once its last precondition is settled.
-    Actions in `off` are never applied."""
+    generalized Dijkstra: an action is applied once its last precondition is settled
+    (`needs`: how many different preconditions each has). Actions in `off` are never
+    applied. The greedy search calls it once per state it expands, so its loop is inlined."""
     fact = [math.inf] * size
     supporter = [-1] * size
     action = [math.inf] * len(actions)
-    waiting = [len(set(a.pre)) for a in actions]
-    queue: list[tuple[float, int]] = []
-
-    def apply(i: int) -> None:
-        if i in off:
-            return
-        pre = actions[i].pre
-        reached = costs[i] + (combine(fact[p] for p in pre) if pre else 0.0)
-        action[i] = reached
-        for q in actions[i].add:
-            if reached < fact[q]:
-                fact[q] = reached
-                supporter[q] = i
-                heapq.heappush(queue, (reached, q))
-
+    waiting = list(needs)
+    of = fact.__getitem__
+    push, pop = heapq.heappush, heapq.heappop
     start = sorted(set(given))
     for f in start:
         fact[f] = 0.0
-    queue.extend((0.0, f) for f in start)  # sorted and all equal: already a heap
-    for i, a in enumerate(actions):
-        if not a.pre:
-            apply(i)
+    queue = [(0.0, f) for f in start]  # sorted and all equal: already a heap
+    ready = [i for i, n in enumerate(waiting) if n == 0]  # needing nothing
     settled = [False] * size
-    while queue:
-        _, f = heapq.heappop(queue)
-        if settled[f]:
-            continue
-        settled[f] = True
-        for i in users[f]:
-            waiting[i] -= 1
-            if waiting[i] == 0:
-                apply(i)
-    return Costs(fact, supporter, action)
+    while True:
+        for i in ready:
+            if i in off:
+                continue
+            a = actions[i]
+            reached = costs[i] + (combine(map(of, a.pre)) if a.pre else 0.0)
+            action[i] = reached
+            for q in a.add:
+                if reached < fact[q]:
+                    fact[q] = reached
+                    supporter[q] = i
+                    push(queue, (reached, q))
+        ready = []
+        while queue and not ready:
+            _, f = pop(queue)
+            if settled[f]:
+                continue
+            settled[f] = True
+            for i in users[f]:
+                waiting[i] -= 1
+                if not waiting[i]:
+                    ready.append(i)
+        if not ready:
+            return Costs(fact, supporter, action)
