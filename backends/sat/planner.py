@@ -22,11 +22,13 @@ token belongs to that call only, so a late cancel never reaches the next one.
 from __future__ import annotations
 
 import time
+from collections.abc import Generator
 from dataclasses import replace
 
 from seqplan import no_plan
 from seqplan.backends.sat.encoding import Unrolling
 from seqplan.backends.sat.linearize import drop_unneeded, linearize
+from seqplan.expr import TRUE
 from seqplan.heuristic_search import GreedySearch, SearchResult, StateSearch
 from seqplan.lower_bound import lower_bound
 from seqplan.model import Model
@@ -43,7 +45,7 @@ from seqplan.planning import (
     rounds,
 )
 from seqplan.protocols import CancelToken
-from seqplan.system import System
+from seqplan.system import System, compile_expr
 
 GAMMA = 0.9
 """Rintanen's algorithm B: horizon n + 1 gets GAMMA times the effort of horizon n."""
@@ -145,7 +147,7 @@ class SatPlanner:
         with unrolling.interruptible(token, deadline):
             if problem.mode is Mode.OPTIMAL:
                 return self._deepen(unrolling, problem, started, deadline, token)
-            return self._parallel(unrolling, problem, started, deadline, token)
+            return self._fast(unrolling, problem, started, deadline, token)
 
     # searches ----------------------------------------------------------------------------
 
@@ -208,7 +210,7 @@ class SatPlanner:
         steps = drop_unneeded(self.system, problem, found.steps)
         return steps if len(steps) <= problem.max_steps else None
 
-    def _parallel(
+    def _fast(
         self,
         unrolling: Unrolling,
         problem: PlanningProblem,
@@ -216,10 +218,75 @@ class SatPlanner:
         deadline: float,
         token: CancelToken,
     ) -> PlanResult:
+        """Fast mode: the search for the whole problem and, where several completions are
+        required (operations executing side by side), the search for each in turn,
+        taking turns slice by slice; the first plan wins. The joint search's answer
+        without a plan is final (no plan within the bound is no plan for the parts'
+        concatenation either); the parts' is not (one part's end may not suit the next)."""
+        joint = self._parallel(unrolling, problem, started, deadline, token)
+        if len(_required(problem)) < 2:
+            return _run(joint)
+        return first_plan(joint, self._in_turn(unrolling, problem, started, deadline, token))
+
+    def _in_turn(
+        self,
+        unrolling: Unrolling,
+        problem: PlanningProblem,
+        started: float,
+        deadline: float,
+        token: CancelToken,
+    ) -> Search:
+        """The required completions one after another, each planned from where the plan
+        before it ended (the goal only with the last), the plans joined. A joint plan of
+        two tightening operations on the two-station cell took 26 s; each in turn, 3-7 s.
+        Steps of different parts that do not wait for one another still run side by side:
+        the joined plan's order is partial, as any plan's."""
+        steps: list[PlanStep] = []
+        required = _required(problem)
+        parts = [(group, TRUE) for group in required] + [(frozenset[str](), problem.goal)]
+        for group, goal in parts:
+            state = steps[-1].state if steps else problem.initial
+            if any(step.transition in group for step in steps):
+                continue  # fired on the way to an earlier one
+            if not group and self.system.stable(compile_expr(goal), state, problem.disabled):
+                continue  # the goal holds where the last part ended
+            forbidden = self.system.forbidden
+            if forbidden is not None and forbidden(state):  # only recovery starts there
+                why = "a part ends in a forbidden state"
+                return self._result(PlanStatus.UNKNOWN, problem, 0, started, False, why)
+            part = replace(
+                problem,
+                initial=state,
+                goal=goal,
+                completions=group if len(group) == 1 else frozenset(),
+                completion_choices=() if len(group) < 2 else (group,),
+            )
+            answer = yield from self._parallel(unrolling, part, started, deadline, token)
+            if answer.plan is None:
+                return answer
+            steps += answer.plan.steps
+        steps = drop_unneeded(self.system, problem, steps)
+        detail = f"{len(required)} completions in turn"
+        result = self._found(problem, steps, 0, started, proven=False, detail=detail)
+        assert result.plan is not None
+        depth = rounds(result.plan.depends_on)
+        if depth > problem.max_steps:
+            why = f"{depth} rounds in turn, beyond the bound of {problem.max_steps}"
+            return self._result(PlanStatus.UNKNOWN, problem, depth, started, False, why)
+        return replace(result, stats=replace(result.stats, horizon=depth))
+
+    def _parallel(
+        self,
+        unrolling: Unrolling,
+        problem: PlanningProblem,
+        started: float,
+        deadline: float,
+        token: CancelToken,
+    ) -> Search:
         """Algorithm B's passes, each after a slice of the greedy search that grows with
         the pass's effort: whichever suits the problem answers, in a few times its own
         time. Both budgets count work, not time, so the answer does not depend on the
-        machine's speed."""
+        machine's speed. Yields after each slice and each pass (`_fast` takes turns)."""
         search: StateSearch | None = self.state_search.start(problem)
         longer: int | None = None  # the rounds of a greedy plan beyond the bound
         lowest = 1  # every shorter horizon is refuted
@@ -242,6 +309,7 @@ class SatPlanner:
                     if isinstance(result, PlanResult):
                         return result
                     longer = result
+                yield
                 if (
                     found.steps is not None
                     or found.exhausted
@@ -257,6 +325,7 @@ class SatPlanner:
                 return self._beyond(answer, problem, longer)
             lowest = answer
             effort = min(effort * 2, MAX_EFFORT)
+            yield
         refuted = self._no_plan(problem, problem.max_steps, started, deadline)
         return self._beyond(refuted, problem, longer)
 
@@ -387,6 +456,50 @@ class SatPlanner:
             else f"no answer within the budget of {problem.budget:g} s"
         )
         return self._result(PlanStatus.UNKNOWN, problem, horizon, started, False, why)
+
+
+Search = Generator[None, None, PlanResult]
+"""A search that yields after each slice of its work and returns its answer."""
+
+
+def _advance(search: Search) -> PlanResult | None:
+    """One slice of a search's work: its answer, or None while it goes on."""
+    try:
+        next(search)
+    except StopIteration as stop:
+        answer: PlanResult = stop.value
+        return answer
+    return None
+
+
+def first_plan(joint: Search, in_turn: Search) -> PlanResult:
+    """A slice of `joint`, then one of `in_turn`, and so on: `in_turn`'s plan if it comes
+    first, else `joint`'s answer (`in_turn` without a plan only stops taking turns)."""
+    other: Search | None = in_turn
+    while True:
+        answer = _advance(joint)
+        if answer is not None:
+            return answer
+        if other is not None:
+            answer = _advance(other)
+            if answer is not None and answer.status is PlanStatus.FOUND:
+                return answer
+            if answer is not None:
+                other = None
+
+
+def _run(search: Search) -> PlanResult:
+    while True:
+        answer = _advance(search)
+        if answer is not None:
+            return answer
+
+
+def _required(problem: PlanningProblem) -> list[frozenset[str]]:
+    """The completions a plan must fire, each as the transitions any of which will do."""
+    return [frozenset({name}) for name in sorted(problem.completions)] + [
+        choice for choice in problem.completion_choices
+    ]
 
 
 goal_literals = no_plan.goal_literals
