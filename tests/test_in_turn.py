@@ -54,6 +54,14 @@ def test_the_joint_search_finding_none_is_the_answer() -> None:
     assert log == ["joint", "in turn", "joint answers"]
 
 
+def test_an_easy_joint_plan_comes_before_the_search_in_turn_starts() -> None:
+    log: list[str] = []
+    joint = search("joint", 1, answer(PlanStatus.FOUND, "joint plan"), log)
+    in_turn = search("in turn", 0, answer(PlanStatus.FOUND, "plan in turn"), log)
+    assert first_plan(joint, in_turn, head_start=2).reason == "joint plan"
+    assert log == ["joint", "joint answers"]
+
+
 def two_jobs() -> Model:
     """Two jobs, each done by an automatic transition once its part is set. Setting `x`
     (job a) needs `y` unset, so a first leaves no way to b, while b first leaves a

@@ -7,8 +7,9 @@ all horizons share; a plan found is linearized. Before each pass over the horizo
 greedy best-first search over states (`seqplan.heuristic_search`) goes on for a slice of
 work that grows with the pass's: it walks straight to the goal where the delete relaxation
 tells well how far it is, which is where SAT calls grow hard (resources that must wait
-while one works). Either plan is then stripped of the steps it does not need.
-Optimal mode deepens one transition at a time and so proves the plan shortest: from the
+while one works). Either plan is then stripped of the steps it does not need. Where
+several completions are required (operations executing side by side), the same search for
+each completion in turn takes turns with it (`first_plan`). Optimal mode deepens one transition at a time and so proves the plan shortest: from the
 LM-cut lower bound (`seqplan.lower_bound`) up to below the length of a plan a short greedy
 search found, if it found one (which is then shortest if every length below it is refuted,
 at once if it is as long as the lower bound).
@@ -75,6 +76,11 @@ GREEDY_PAUSE = 10
 this many came closer to the goal than all before: a search on its way there is not stopped
 for a SAT pass (whose first horizons would cost more to encode than the search's last
 steps; the 6x10 bolt cell's first plan 0.98 s -> 0.3 s)."""
+IN_TURN_AFTER = 2
+"""Slices the joint search has alone before the search in turn takes turns with it: its first
+greedy slice and first pass. What they answer is easy, and a joint plan is the better one
+there (it interleaves the operations: on the assembly cell, a bolt by hand where the operator
+stands before walking to the filters, where the plan in turn walked there and back)."""
 EXPANSIONS_PER_CONFLICT = 2.0
 """The greedy search's slice before a pass: states expanded per conflict the pass gives its
 shortest horizon (50 in the first slice; chosen on the bolt cells and the assembly cell,
@@ -226,7 +232,8 @@ class SatPlanner:
         joint = self._parallel(unrolling, problem, started, deadline, token)
         if len(_required(problem)) < 2:
             return _run(joint)
-        return first_plan(joint, self._in_turn(unrolling, problem, started, deadline, token))
+        in_turn = self._in_turn(unrolling, problem, started, deadline, token)
+        return first_plan(joint, in_turn, IN_TURN_AFTER)
 
     def _in_turn(
         self,
@@ -472,9 +479,14 @@ def _advance(search: Search) -> PlanResult | None:
     return None
 
 
-def first_plan(joint: Search, in_turn: Search) -> PlanResult:
-    """A slice of `joint`, then one of `in_turn`, and so on: `in_turn`'s plan if it comes
-    first, else `joint`'s answer (`in_turn` without a plan only stops taking turns)."""
+def first_plan(joint: Search, in_turn: Search, head_start: int = 0) -> PlanResult:
+    """`head_start` slices of `joint`; then a slice of `in_turn`, one of `joint`, and so on:
+    `in_turn`'s plan if it comes first, else `joint`'s answer (`in_turn` without a plan
+    only stops taking turns)."""
+    for _ in range(head_start):
+        answer = _advance(joint)
+        if answer is not None:
+            return answer
     other: Search | None = in_turn
     while True:
         answer = _advance(joint)
