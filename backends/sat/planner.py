@@ -9,7 +9,9 @@ work that grows with the pass's: it walks straight to the goal where the delete 
 tells well how far it is, which is where SAT calls grow hard (resources that must wait
 while one works). Either plan is then stripped of the steps it does not need. Where
 several completions are required (operations executing side by side), the same search for
-each completion in turn takes turns with it (`first_plan`). Optimal mode deepens one transition at a time and so proves the plan shortest: from the
+each completion in turn takes turns with it (`first_plan`).
+
+Optimal mode deepens one transition at a time and so proves the plan shortest: from the
 LM-cut lower bound (`seqplan.lower_bound`) up to below the length of a plan a short greedy
 search found, if it found one (which is then shortest if every length below it is refuted,
 at once if it is as long as the lower bound).
@@ -244,8 +246,8 @@ class SatPlanner:
         token: CancelToken,
     ) -> Search:
         """The required completions one after another, each planned from where the plan
-        before it ended (the goal only with the last), the plans joined. A joint plan of
-        two tightening operations on the two-station cell took 26 s; each in turn, 3-7 s.
+        before it ended (the goal after the last), the plans joined. A joint plan of two
+        operations on the two-station cell took 26 s; the two in turn, 0.1 s and 3-7 s.
         Steps of different parts that do not wait for one another still run side by side:
         the joined plan's order is partial, as any plan's."""
         steps: list[PlanStep] = []
