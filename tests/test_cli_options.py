@@ -228,7 +228,7 @@ def test_optimal_mode_searches_a_minute_unless_told_and_says_so(tmp_path: Path) 
     )
     assert "up to 5 s" in told.stderr
     slow = tmp_path / "slow.yaml"
-    text = Path("examples/conveyor.yaml").read_text()
+    text = (ROOT / CONVEYOR).read_text()  # the test may run from any folder
     slow.write_text(
         text.replace("model: conveyor", "model: conveyor\ndefaults: {plan_budget: 90s}", 1)
     )
