@@ -12,7 +12,7 @@ import time
 
 from seqplan import Model, ModelBuilder
 from seqplan.backends.sat import SatPlanner
-from seqplan.backends.sat.planner import Search, first_plan
+from seqplan.backends.sat.planner import Search, finish, first_plan
 from seqplan.planning import Mode, PlanningProblem, PlanResult, PlanStats, PlanStatus, replay
 from seqplan.protocols import CancelToken
 from seqplan.query import resolve_predicate
@@ -87,13 +87,7 @@ def in_turn(model: Model, problem: PlanningProblem) -> PlanResult:
     try:
         started = time.monotonic()
         unrolling = planner.unrolling(Mode.FAST)
-        search = planner._in_turn(unrolling, problem, started, started + 10, CancelToken())
-        while True:
-            try:
-                next(search)
-            except StopIteration as stop:
-                result: PlanResult = stop.value
-                return result
+        return finish(planner._in_turn(unrolling, problem, started, started + 10, CancelToken()))
     finally:
         planner.close()
 

@@ -233,7 +233,7 @@ class SatPlanner:
         concatenation either); the parts' is not (one part's end may not suit the next)."""
         joint = self._parallel(unrolling, problem, started, deadline, token)
         if len(_required(problem)) < 2:
-            return _run(joint)
+            return finish(joint)
         in_turn = self._in_turn(unrolling, problem, started, deadline, token)
         return first_plan(joint, in_turn, IN_TURN_AFTER)
 
@@ -253,13 +253,13 @@ class SatPlanner:
         steps: list[PlanStep] = []
         required = _required(problem)
         parts = [(group, TRUE) for group in required] + [(frozenset[str](), problem.goal)]
+        forbidden = self.system.forbidden
         for group, goal in parts:
             state = steps[-1].state if steps else problem.initial
             if any(step.transition in group for step in steps):
                 continue  # fired on the way to an earlier one
             if not group and self.system.stable(compile_expr(goal), state, problem.disabled):
                 continue  # the goal holds where the last part ended
-            forbidden = self.system.forbidden
             if forbidden is not None and forbidden(state):  # only recovery starts there
                 why = "a part ends in a forbidden state"
                 return self._result(PlanStatus.UNKNOWN, problem, 0, started, False, why)
@@ -502,7 +502,8 @@ def first_plan(joint: Search, in_turn: Search, head_start: int = 0) -> PlanResul
                 other = None
 
 
-def _run(search: Search) -> PlanResult:
+def finish(search: Search) -> PlanResult:
+    """The search run to its answer."""
     while True:
         answer = _advance(search)
         if answer is not None:
