@@ -114,6 +114,7 @@ class Stamper:
 
     def payload(self, value: object) -> bytes:
         self._seq += 1
+        # `sent` is the wall clock too: for people reading the wire, never for ordering
         return json.dumps(
             {"value": value, "session": self.session, "seq": self._seq, "sent": time.time()}
         ).encode()
