@@ -132,6 +132,11 @@ def test_plan_with_nusmv_is_as_short_as_the_optimal_sat_plan() -> None:
     for backend in ("nusmv", "nuxmv"):
         result = run(*args, "--backend", backend)
         assert result.returncode == 0, result.stderr
+        # a proof asked for by hand: the optimal mode's budget, not the runtime's 2 s, and
+        # nothing of the worker's clean-up at exit on stderr
+        assert result.stderr == (
+            "Proving the shortest plan: up to 60 s (--budget S to change, Ctrl-C to stop)\n"
+        )
         found = json.loads(result.stdout)
         assert found["stats"]["proven_shortest"] is True
         assert len(found["plan"]["transitions"]) == len(sat["plan"]["transitions"]) == 14

@@ -116,11 +116,12 @@ def test_a_signal_to_seqplan_alone_ends_the_executable_and_its_folder(
         assert process.stderr is not None
         err = process.stderr.read()
         assert "Traceback" not in err
-        assert err.strip() == (
+        assert err.splitlines() == [
+            "Proving the shortest plan: up to 600 s (--budget S to change, Ctrl-C to stop)",
             "interrupted"
             if signum == signal.SIGINT
-            else f"terminated ({signal.Signals(signum).name})"
-        )
+            else f"terminated ({signal.Signals(signum).name})",
+        ]
         wait_for(lambda: not group_members(process.pid), "NuSMV to end")
         assert list(tmp_path.iterdir()) == []
 

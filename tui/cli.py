@@ -354,10 +354,11 @@ def plan(
 
     The NuSMV backends always find a shortest plan (BMC, one transition per step)."""
     loaded = _load(model, guards=not unguarded)
-    if optimal and budget is None:
+    proving = optimal or backend != "sat"
+    if proving and budget is None:
         budget = max(OPTIMAL_BUDGET, loaded.defaults.plan_budget)
     problem = _problem(loaded, goal_text, assignments, max_steps, budget, optimal)
-    if optimal:
+    if proving:
         click.echo(
             f"Proving the shortest plan: up to {problem.budget:g} s"
             " (--budget S to change, Ctrl-C to stop)",
@@ -377,8 +378,9 @@ def plan(
 
 
 OPTIMAL_BUDGET = 60.0
-"""Seconds `plan --optimal` searches unless told: a proof asked for by hand deserves more than
-the runtime's `plan_budget` (2 s unless the model sets it), which the fast mode is for."""
+"""Seconds `plan --optimal` (and `plan` on a NuSMV backend, which always proves the shortest
+plan) searches unless told: a proof asked for by hand deserves more than the runtime's
+`plan_budget` (2 s unless the model sets it), which the fast mode is for."""
 
 
 def _planner(model: Model, backend: str) -> Planner:

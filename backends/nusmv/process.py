@@ -47,6 +47,7 @@ class NusmvProcess:
         self._conn: Connection | None = None
         self._log = str(scratch.folder() / f"nusmv-{id(self)}.log")
         self._loaded: str | None = None
+        self._closed = False
         self._current: CancelToken | None = None
         """The token of the request being served (`cancel` cancels it)."""
         self.starts = 0
@@ -154,7 +155,7 @@ class NusmvProcess:
         theirs.close()
         parent = Connection(ours.detach())
         self._process, self._conn = process, parent
-        self._loaded = None
+        self._loaded, self._closed = None, False
         self.starts += 1
         return parent
 
@@ -183,10 +184,17 @@ class NusmvProcess:
         self.stop()
         with contextlib.suppress(OSError):
             os.unlink(self._log)
+        self._closed = True
 
     def __del__(self) -> None:
-        with contextlib.suppress(Exception):
+        # at interpreter exit, module globals (`contextlib`, `os`) may already be None: only
+        # names that live on the instance and builtins are safe here
+        if getattr(self, "_closed", True):
+            return
+        try:  # noqa: SIM105 - `contextlib` itself may be gone
             self.close()
+        except Exception:
+            pass
 
 
 def _tail(path: str, lines: int = 8) -> str:
