@@ -122,7 +122,10 @@ def test_a_plan_from_seqplan_plan_replays() -> None:
     }
     goal = "sump_bolts.b1 == robot"
     args = [f"--from={name}={str(value).lower()}" for name, value in start.items()]
-    result = seqplan("plan", str(PLANT), "--goal", goal, *args, "--json", timeout=1800.0)
+    # the plan, not its speed, is tested here: the SAT search takes about 1.3 s of the default
+    # 2 s, too close for a busy machine (benchmarks/ measures the speed)
+    options = ("--json", "--budget", "600")
+    result = seqplan("plan", str(PLANT), "--goal", goal, *args, *options, timeout=1800.0)
     assert result.returncode == 0, result.stderr
     data = json.loads(result.stdout)
     assert data["status"] == "found"
