@@ -281,20 +281,48 @@ class Unrolling(Gates):
                 lits.append(lit)
             self._exactly_one(lits)
         for spec in self.system.specs:
-            self._add([self.pred(spec.predicate, i)])
+            self._assert(spec.predicate, i)
 
         forbidden = self.system.forbidden_beyond_specs  # the specifications hold anyway
         if forbidden is not None and not self.recovery:
-            # guard extraction's forbidden states, once per state, as a unit clause the solver
+            # guard extraction's forbidden states, once per state, as clauses the solver
             # simplifies with: equivalent to every controlled step's extracted guard, since
             # from an allowed state the world never leads into a forbidden one
-            self._add([-self.pred(forbidden, i)])
+            self._assert(forbidden, i, holds=False)
         urgent = self._new()
         for a in self.system.automatic:
             self._add([-self.enabled(a, i), urgent])
         # `urgent` is true where an automatic transition is enabled (and may be where none
         # is: that only forbids more); non-automatic steps from state i are then excluded
         self._urgent.append(urgent)
+
+    def _assert(self, expr: Expr, i: int, holds: bool = True) -> None:
+        """Clauses saying that `expr` holds in state i (or, with `holds` off, that it does
+        not), made for the formula's top: a conjunction part by part, a disjunction as one
+        clause of its parts' literals. A unit clause on the whole formula's gate says the
+        same, with a gate for every operator on the way down and both directions of each."""
+        if isinstance(expr, Not):
+            self._assert(expr.operand, i, not holds)
+            return
+        if isinstance(expr, Binary):
+            op = expr.op
+            if op == ("&&" if holds else "||"):
+                for part in _operands(expr, op):
+                    self._assert(part, i, holds)
+                return
+            if op == ("||" if holds else "&&"):
+                sign = 1 if holds else -1
+                self._add([sign * self.pred(part, i) for part in _operands(expr, op)])
+                return
+            if op == "->":
+                if holds:
+                    self._add([-self.pred(expr.left, i), self.pred(expr.right, i)])
+                else:
+                    self._assert(expr.left, i)
+                    self._assert(expr.right, i, holds=False)
+                return
+        found = self.pred(expr, i)
+        self._add([found if holds else -found])
 
     def _exactly_one(self, lits: Sequence[int], extra: Sequence[int] = ()) -> None:
         self._add([*extra, *lits])
@@ -563,3 +591,17 @@ class Unrolling(Gates):
 
 def _frame_values(domain: Domain) -> tuple[Value, ...]:
     return (True,) if isinstance(domain, BoolDomain) else domain.values()
+
+
+def _operands(expr: Expr, op: str) -> list[Expr]:
+    """The operands of a run of one associative operator, without recursion (the forbidden
+    set is a balanced tree of hundreds of parts)."""
+    found: list[Expr] = []
+    stack = [expr]
+    while stack:
+        top = stack.pop()
+        if isinstance(top, Binary) and top.op == op:
+            stack += (top.right, top.left)
+        else:
+            found.append(top)
+    return found
