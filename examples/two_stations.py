@@ -91,7 +91,7 @@ def header() -> list[str]:
 # Guard extraction takes about a second on this model (the AGV and the operator couple the
 # stations' specifications: cones of up to 83 variables); `seqplan guards`, which writes every
 # guard out as people read them, takes about two minutes. `seqplan run` takes an engine
-# through both stations in about half a minute: its long plans take seconds each.
+# through both stations in about 20 seconds: its long plans take seconds each.
 #
 # Written by examples/two_stations.py (the stations repeat the same equipment, and each bolt
 # the same rules); change the script and write this file again rather than edit it by hand.
