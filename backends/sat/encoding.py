@@ -72,6 +72,7 @@ class Unrolling(Gates):
         self._exprs: dict[tuple[Expr, int, tuple[tuple[str, Expr], ...]], int] = {}
         self._vars: dict[tuple[str, Value, int], int] = {}
         self._acts: dict[tuple[str, int], int] = {}
+        self._changes: dict[tuple[str, int], int] = {}
         self._urgent: list[int] = []
         self._taken: list[int] = []
         self.clauses = 0
@@ -416,12 +417,21 @@ class Unrolling(Gates):
             self._at_most_one(list(acts.values()), [-before])
 
     def _differs(self, name: str, i: int) -> int:
-        domain = self.system.domains[name]
-        if isinstance(domain, BoolDomain):
-            return -self._iff(self.lit(name, True, i), self.lit(name, True, i + 1))
-        return self._or(
-            self._and([self.lit(name, v, i), -self.lit(name, v, i + 1)]) for v in domain.values()
-        )
+        """The literal "the variable changes in step i", made once: every transition that
+        writes it asks (the gates' own cache would answer the same, after sorting)."""
+        key = (name, i)
+        found = self._changes.get(key)
+        if found is None:
+            domain = self.system.domains[name]
+            if isinstance(domain, BoolDomain):
+                found = -self._iff(self.lit(name, True, i), self.lit(name, True, i + 1))
+            else:
+                found = self._or(
+                    self._and([self.lit(name, v, i), -self.lit(name, v, i + 1)])
+                    for v in domain.values()
+                )
+            self._changes[key] = found
+        return found
 
     def _freeze_step(self, name: str, switch: int, i: int) -> None:
         domain = self.system.domains[name]
