@@ -15,6 +15,8 @@ from __future__ import annotations
 import json
 import re
 import runpy
+import subprocess
+import sys
 from functools import cache
 from pathlib import Path
 
@@ -139,3 +141,24 @@ def test_a_plan_from_seqplan_plan_replays() -> None:
     steps = [PlanStep(s["transition"], s["state"]) for s in plan["steps"]]
     judged = replay(System(model), problem, steps)
     assert judged.ok, judged
+
+
+def test_a_script_that_never_closes_its_planner_exits_quietly(tmp_path: Path) -> None:
+    """The API in a user's script: a planner left open is freed at exit while python-sat's
+    modules are still there (its own `__del__` printed a TypeError per solver after them)."""
+    script = tmp_path / "plan.py"
+    script.write_text(
+        "from seqplan import load_model\n"
+        "from seqplan.backends.guards import guarded\n"
+        "from seqplan.backends.sat import SatPlanner\n"
+        "from seqplan.planning import PlanningProblem\n"
+        "from seqplan.query import resolve_predicate\n"
+        f"model = guarded(load_model({str(PLANT)!r}))\n"
+        "goal = resolve_predicate(model, 'agv.at == st1 && !agv.drive && st1_clamp.closed')\n"
+        "planner = SatPlanner(model)\n"
+        "print(planner.plan(PlanningProblem(model.initial_state(), goal)).status.name)\n"
+    )
+    ran = subprocess.run(
+        [sys.executable, str(script)], capture_output=True, text=True, check=False, timeout=600
+    )
+    assert (ran.returncode, ran.stdout, ran.stderr) == (0, "FOUND\n", "")

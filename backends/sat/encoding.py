@@ -21,7 +21,6 @@ from contextlib import contextmanager
 from functools import cached_property
 
 from pysat.card import CardEnc, EncType
-from pysat.solvers import Solver
 
 from seqplan.backends.sat.gates import Gates
 from seqplan.domains import BoolDomain, Domain, Value
@@ -57,7 +56,7 @@ class Unrolling(Gates):
         self.recovery = recovery
         """Whether start states may be forbidden (a recovery, or a check from any state)."""
         self.top = 0
-        self.solver = Solver(name=solver)
+        self.solver = self._start_solver(solver)
         self.true = self._new()
         self.solver.add_clause([self.true])
         self.states = 0

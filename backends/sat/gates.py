@@ -7,8 +7,11 @@ set of inputs and reused, so re-encoding a goal on a replan adds no clauses.
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Iterable
 from typing import Any
+
+from pysat.solvers import Solver
 
 
 class Gates:
@@ -20,6 +23,14 @@ class Gates:
     clauses: int
     true: int
     _gates: dict[tuple[object, ...], int]
+
+    def _start_solver(self, name: str) -> Any:
+        """A python-sat solver freed with this encoding, or at exit while the interpreter is
+        still whole: python-sat's own `__del__` fails noisily once its modules are torn down
+        (an encoding nobody closed, in a user's script)."""
+        solver = Solver(name=name)
+        weakref.finalize(self, solver.delete)
+        return solver
 
     def _new(self) -> int:
         self.top += 1

@@ -28,7 +28,6 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from pysat.card import CardEnc, EncType
-from pysat.solvers import Solver
 
 from seqplan.backends.sat.encoding import SLICE
 from seqplan.backends.sat.gates import Gates
@@ -79,7 +78,7 @@ class OperationUnrolling(Gates):
 
     def __init__(self, model: Model, solver: str = "glucose4") -> None:
         self.model = model
-        self.solver = Solver(name=solver)
+        self.solver = self._start_solver(solver)
         self.top = 0
         self.true = self._new()
         self.solver.add_clause([self.true])
