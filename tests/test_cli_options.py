@@ -235,6 +235,10 @@ def test_optimal_mode_searches_a_minute_unless_told_and_says_so(tmp_path: Path) 
     assert "up to 90 s" in run("plan", str(slow), "--goal", "conveyor.s2", "--optimal").stderr
     fast = run("plan", "examples/conveyor.yaml", "--goal", "conveyor.s2")
     assert fast.returncode == 0 and "Proving" not in fast.stderr
+    # the NuSMV backends always prove the shortest plan: the same budget, the same rules
+    nuxmv = ("--goal", "conveyor.s2", "--backend", "nuxmv")
+    assert "up to 5 s" in run("plan", "examples/conveyor.yaml", *nuxmv, "--budget", "5").stderr
+    assert "up to 90 s" in run("plan", str(slow), *nuxmv).stderr
 
 
 def test_check_says_which_properties_ran_out_of_their_budget() -> None:

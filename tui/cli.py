@@ -354,7 +354,7 @@ def plan(
 
     The NuSMV backends always find a shortest plan (BMC, one transition per step)."""
     loaded = _load(model, guards=not unguarded)
-    proving = optimal or backend != "sat"
+    proving = optimal or backend in ("nusmv", "nuxmv")  # BMC: always the shortest plan
     if proving and budget is None:
         budget = max(OPTIMAL_BUDGET, loaded.defaults.plan_budget)
     problem = _problem(loaded, goal_text, assignments, max_steps, budget, optimal)

@@ -187,8 +187,9 @@ class NusmvProcess:
         self._closed = True
 
     def __del__(self) -> None:
-        # at interpreter exit, module globals (`contextlib`, `os`) may already be None: only
-        # names that live on the instance and builtins are safe here
+        # at interpreter exit, module globals (`contextlib`, `os`) may already be None, so
+        # nothing may escape from here; a worker left then is ended by `seqplan.scratch`'s
+        # exit handler and its parent-death signal
         if getattr(self, "_closed", True):
             return
         try:  # noqa: SIM105 - `contextlib` itself may be gone
