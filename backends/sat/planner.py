@@ -276,13 +276,11 @@ class SatPlanner:
             steps += answer.plan.steps
         steps = drop_unneeded(self.system, problem, steps)
         detail = f"{len(required)} completions in turn"
-        result = self._found(problem, steps, 0, started, proven=False, detail=detail)
-        assert result.plan is not None
-        depth = rounds(result.plan.depends_on)
-        if depth > problem.max_steps:
-            why = f"{depth} rounds in turn, beyond the bound of {problem.max_steps}"
-            return self._result(PlanStatus.UNKNOWN, problem, depth, started, False, why)
-        return replace(result, stats=replace(result.stats, horizon=depth))
+        found = self._found_in_rounds(problem, steps, started, detail)
+        if isinstance(found, int):
+            why = f"{found} rounds in turn, beyond the bound of {problem.max_steps}"
+            return self._result(PlanStatus.UNKNOWN, problem, found, started, False, why)
+        return found
 
     def _parallel(
         self,
@@ -373,9 +371,16 @@ class SatPlanner:
         assert found.steps is not None
         steps = drop_unneeded(self.system, problem, found.steps)
         detail = f"greedy search over {found.expanded} states"
+        return self._found_in_rounds(problem, steps, started, detail)
+
+    def _found_in_rounds(
+        self, problem: PlanningProblem, steps: list[PlanStep], started: float, detail: str
+    ) -> PlanResult | int:
+        """A plan found outside the unrolling (by the greedy search, or in turn), its
+        horizon the rounds it takes; if those exceed the bound, how many they are."""
         result = self._found(problem, steps, 0, started, proven=False, detail=detail)
         assert result.plan is not None
-        depth = rounds(result.plan.depends_on)  # its horizon: the rounds it takes
+        depth = rounds(result.plan.depends_on)
         if depth > problem.max_steps:
             return depth
         return replace(result, stats=replace(result.stats, horizon=depth))
